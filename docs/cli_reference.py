@@ -1,5 +1,7 @@
 """Sphinx directive ``.. surrogate-cli::``: the CLI reference, generated from the parser."""
 
+import argparse
+
 from docutils import nodes
 from docutils.parsers.rst import Directive
 
@@ -16,7 +18,7 @@ class SurrogateCli(Directive):
         sec += nodes.title(text="surrogate")
         sec += nodes.literal_block(text=parser.format_help())
         out.append(sec)
-        sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         for name, p in sub.choices.items():
             s = nodes.section(ids=[f"cli-{name}"])
             s += nodes.title(text=f"surrogate {name}")

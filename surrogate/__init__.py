@@ -9,6 +9,9 @@ The public namespace. The chain, stage by stage:
 - optimisation: :func:`optimise_table`, :class:`OptimiseConfig`, :class:`CrossingTable`;
 - exporters: :func:`export_table`, :func:`lookup`;
 - closed loop: :func:`verify_table`;
+- the stages, one call each with a typed options object: :func:`run_doe`,
+  :func:`fit_dataset`, :func:`optimise_fits`, :func:`write_exports`,
+  :func:`verify_closed_loop`, :func:`write_report`;
 - pipeline: :func:`load_study`, :func:`run_pipeline`.
 
 Names are imported on first use, so ``import surrogate`` stays light.
@@ -60,6 +63,18 @@ _LAZY = {
     "lookup": "surrogate.export",
     # closed loop
     "verify_table": "surrogate.verify",
+    # stages
+    "DoeOptions": "surrogate.stages",
+    "run_doe": "surrogate.stages",
+    "FitOptions": "surrogate.stages",
+    "fit_dataset": "surrogate.stages",
+    "validate_fits": "surrogate.stages",
+    "optimise_fits": "surrogate.stages",
+    "ExportOptions": "surrogate.stages",
+    "write_exports": "surrogate.stages",
+    "VerifyOptions": "surrogate.stages",
+    "verify_closed_loop": "surrogate.stages",
+    "write_report": "surrogate.stages",
     # pipeline
     "Study": "surrogate.pipeline",
     "load_study": "surrogate.pipeline",

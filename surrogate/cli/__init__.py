@@ -2,8 +2,13 @@
 
 Each subcommand lives in a module of this package that defines ``NAME``,
 ``HELP``, ``ORDER``, ``add_arguments(parser)`` and ``run(args) -> int``. The
-CLI parses, calls the library and turns :class:`surrogate.errors.InputError`
-into a one-line message and exit code 2.
+CLI parses, calls the library (the stage functions of :mod:`surrogate.stages`),
+prints, and turns :class:`surrogate.errors.InputError` into a one-line message
+and exit code 2. Nothing else in the package imports it.
+
+The subcommand modules import the library inside their functions, and
+:func:`main` adds a subcommand's arguments only once it is chosen, so that
+``surrogate --help`` imports no numerical library.
 """
 
 from __future__ import annotations
@@ -35,19 +40,41 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the argument parser of the ``surrogate`` command."""
+class _LazySubParsers(argparse._SubParsersAction):
+    """Subcommands whose arguments are added when the subcommand is chosen."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.pending = {}
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        add = self.pending.pop(values[0], None)
+        if add is not None:
+            add(self.choices[values[0]])
+        super().__call__(parser, namespace, values, option_string)
+
+
+def build_parser(*, lazy: bool = False) -> argparse.ArgumentParser:
+    """Return the argument parser of the ``surrogate`` command.
+
+    With ``lazy``, a subcommand's arguments (and the imports their help
+    needs) are added only when the parser meets that subcommand.
+    """
     parser = _Parser(
         prog="surrogate",
         description="Obstacle-crossing surrogates: simulate, run DoE campaigns, fit "
         "response surfaces, optimise and export lookup tables.",
     )
     parser.add_argument("--version", action="version", version=f"surrogate {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser,
+                                action=_LazySubParsers)
     sub.required = True
     for mod in _subcommand_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(p)
+        if lazy:
+            sub.pending[mod.NAME] = mod.add_arguments
+        else:
+            mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
     return parser
 
@@ -78,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     import logging
 
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s: %(message)s")
-    parser = build_parser()
+    parser = build_parser(lazy=True)
     args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     try:
         return int(args._run(args) or 0)

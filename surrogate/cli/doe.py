@@ -4,19 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import shlex
-from pathlib import Path
-
-from surrogate.doe import (
-    DEFAULT_TRIAL_FUNCTION,
-    NAMED_DESIGNS,
-    load_design,
-    run_campaign,
-    store_path,
-)
-from surrogate.doe.dataset import sidecar_path
-from surrogate.doe.runner import check_output
-from surrogate.sim.config import load_sim_config
 
 NAME = "doe"
 HELP = ("Run a design of experiments (the paper's Table 1 or a design file) on local "
@@ -35,6 +22,8 @@ def _positive_int(text: str) -> int:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from surrogate.doe import DEFAULT_TRIAL_FUNCTION, NAMED_DESIGNS
+
     names = ", ".join(sorted(NAMED_DESIGNS))
     parser.add_argument(
         "design", metavar="DESIGN",
@@ -80,38 +69,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar, no summary")
 
 
-def _command(args: argparse.Namespace) -> str:
-    """The command line that reproduces this campaign (recorded in the provenance)."""
-    words = ["surrogate", "doe", args.design, "--out", args.out]
-    for flag, value in (("--config", args.config), ("--store", args.store),
-                        ("--scheduler", args.scheduler)):
-        if value is not None:
-            words += [flag, value]
-    if args.trial_function != DEFAULT_TRIAL_FUNCTION:
-        words += ["--trial-function", args.trial_function]
-    return shlex.join(words)
-
-
 def run(args: argparse.Namespace) -> int:
-    config = load_sim_config(args.config) if args.config else None
-    design = load_design(args.design, config=config)
+    from surrogate.stages import DoeOptions, doe_command, plan_doe, run_doe
+
     if args.dry_run:
-        check_output(Path(args.out))
-        store = args.store or store_path(args.out)
-        print(design.describe())
-        print(f"would write {args.out} and {sidecar_path(args.out)}, store {store}")
+        print(plan_doe(args.design, args.out, config=args.config, store=args.store))
         return 0
-    result = run_campaign(
-        design,
-        args.out,
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        store=args.store,
-        trial_function=args.trial_function,
-        retry_failed=args.retry_failed,
-        progress=False if args.quiet else None,
-        command=_command(args),
-    )
+    options = DoeOptions(jobs=args.jobs, scheduler=args.scheduler,
+                         trial_function=args.trial_function, retry_failed=args.retry_failed,
+                         progress=False if args.quiet else None)
+    result = run_doe(args.design, args.out, options, config=args.config, store=args.store,
+                     command=doe_command(args.design, args.out, options, config=args.config,
+                                         store=args.store))
     if not args.quiet:
         print(result.summary())
     return 0

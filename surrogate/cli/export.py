@@ -21,8 +21,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from surrogate.export import FORMATS, export_table
-    from surrogate.optimise import read_table
+    from surrogate.export import FORMATS
+    from surrogate.stages import ExportOptions, write_exports
 
     formats = []
     for f in args.format:
@@ -30,7 +30,7 @@ def run(args) -> int:
     for f in formats:
         if f not in FORMATS:
             raise InputError(f"--format must be one of {', '.join(FORMATS)}, got {f!r}")
-    table = read_table(args.table)
-    paths = export_table(table, dict.fromkeys(formats), args.out, prefix=args.prefix)
+    paths = write_exports(args.table, args.out, ExportOptions(formats=tuple(formats),
+                                                              prefix=args.prefix))
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0

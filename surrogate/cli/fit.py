@@ -5,11 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-import pandas as pd
-
 from surrogate.errors import InputError
-from surrogate.surfaces.dataset import DEFAULT_MODELS, METRICS, read_dataset
-from surrogate.surfaces.fitset import FitSet
 
 NAME = "fit"
 HELP = (
@@ -23,6 +19,8 @@ _DEFAULTS = {"seed": 0, "cv_folds": 5, "robust": "off"}
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``surrogate fit``."""
+    from surrogate.surfaces.dataset import DEFAULT_MODELS, METRICS
+
     parser.add_argument("data", help="dataset CSV, one row per trial")
     parser.add_argument("--out", required=True, metavar="FITS.json",
                         help="output file (portable JSON)")
@@ -72,7 +70,7 @@ def _fmt(value, spec: str) -> str:
     return format(value, spec)
 
 
-def format_table(df: pd.DataFrame, columns) -> str:
+def format_table(df, columns) -> str:
     """Fixed-width text table; ``columns`` is a list of (column, header, format)."""
     cells = [[header for _, header, _ in columns]]
     for _, row in df.iterrows():
@@ -87,13 +85,13 @@ def format_table(df: pd.DataFrame, columns) -> str:
     return "\n".join(lines)
 
 
-def _mm(df: pd.DataFrame) -> pd.DataFrame:
+def _mm(df):
     df = df.copy()
     df["ho_mm"] = 1000.0 * df["ho_m"]
     return df
 
 
-def print_report(fs: FitSet, out: str) -> None:
+def print_report(fs, out: str) -> None:
     """Print the fit, selection and between-heights tables."""
     src = fs.info.get("source", {})
     excluded = src.get("excluded", {})
@@ -133,23 +131,13 @@ def print_report(fs: FitSet, out: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Fit, write FITS.json (and figures), print the tables."""
-    if args.figures:  # make the figure directory first: no FITS.json without its figures
-        from pathlib import Path
+    from surrogate.stages import FitOptions, fit_dataset
 
-        Path(args.figures).mkdir(parents=True, exist_ok=True)
-    df = read_dataset(args.data)
-    fs = FitSet.fit_dataset(
-        df,
-        seed=args.seed,
-        cv_folds=args.cv_folds,
-        models=_parse_models(args.model),
-        normalize=not args.no_normalize,
-        robust=args.robust,
-        nonnegative=tuple(dict.fromkeys(args.nonnegative)),
-        select=not args.no_select,
-        gp=args.gp,
-    )
-    fs.to_json(args.out)
+    options = FitOptions(seed=args.seed, cv_folds=args.cv_folds,
+                         models=_parse_models(args.model), nonnegative=tuple(args.nonnegative),
+                         robust=args.robust, normalize=not args.no_normalize,
+                         select=not args.no_select, gp=args.gp)
+    fs = fit_dataset(args.data, options, out=args.out, figures=args.figures)
     if args.coefficients:
         print(format_table(_mm(fs.coefficient_table()), [
             ("metric", "metric", "s"), ("ho_mm", "hO mm", ".2f"), ("name", "name", "s"),
@@ -159,8 +147,8 @@ def run(args: argparse.Namespace) -> int:
         print()
     print_report(fs, args.out)
     if args.figures:
-        from surrogate.surfaces.plots import write_figures
+        from surrogate.surfaces.plots import figure_paths
 
-        for path in write_figures(fs, df, args.figures):
+        for path in figure_paths(fs, args.figures):
             print(f"Wrote {path}")
     return 0

@@ -132,23 +132,12 @@ def build_config(args):
 
 
 def run(args) -> int:
-    from pathlib import Path
+    from surrogate.stages import optimise_fits, table_paths
+    from surrogate.stages.optimise import check_out
 
-    from surrogate.optimise import load_fits, optimise_table
-
-    out = Path(args.out)
-    if out.suffix.lower() != ".csv":
-        raise InputError(f"--out must name a .csv file, got {args.out!r}")
-    if not out.parent.exists():
-        raise InputError(f"--out directory {str(out.parent)!r} does not exist; create it first")
-    cfg = build_config(args)
-    fits = load_fits(args.fits)
-    table = optimise_table(fits, cfg)
-    if args.figures:
-        from surrogate.optimise.plots import write_figures
-
-        write_figures(table, fits, cfg, args.figures)
-    csv_path, meta_path = table.to_csv(out)
+    check_out(args.out)  # before the options: a wrong output is the first thing reported
+    table = optimise_fits(args.fits, build_config(args), out=args.out, figures=args.figures)
+    csv_path, meta_path = table_paths(args.out)
     m = table.meta
     print(f"wrote {csv_path} ({m['n_cells']} cells, {m['n_infeasible']} infeasible, "
           f"{m['elapsed_s']:.2f} s) and {meta_path.name}")

@@ -3,13 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from surrogate.cli.fit import format_table
-from surrogate.surfaces.dataset import read_dataset
-from surrogate.surfaces.fitset import FitSet
-from surrogate.surfaces.io import atomic_write_text
-from surrogate.surfaces.validation import validate_heldout
 
 NAME = "validate"
 HELP = (
@@ -27,19 +22,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output table (default: FITS.validation.csv next to FITS.json)")
 
 
-def default_output(fits_path) -> Path:
-    """``FITS.json`` -> ``FITS.validation.csv`` in the same directory."""
-    p = Path(fits_path)
-    return p.with_name(p.stem + ".validation.csv")
-
-
 def run(args: argparse.Namespace) -> int:
     """Predict the held-out trials, print and write the table."""
-    fs = FitSet.from_json(args.fits)
-    df = read_dataset(args.heldout)
-    table, counts = validate_heldout(fs, df)
-    out = Path(args.out) if args.out else default_output(args.fits)
-    atomic_write_text(out, table.to_csv(index=False, float_format="%.10g"))
+    from pathlib import Path
+
+    from surrogate.stages import validate_fits, validation_path
+
+    out = Path(args.out) if args.out else validation_path(args.fits)
+    table, counts = validate_fits(args.fits, args.heldout, out=out)
     print(f"Held-out trials: {counts['n_rows']}; excluded {counts['n_failed']} failed and "
           f"{counts['n_outside']} outside the fitted heights")
     shown = table.copy()

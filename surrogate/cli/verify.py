@@ -22,28 +22,12 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    import json
-    from pathlib import Path
+    from surrogate.stages import VerifyOptions, verify_closed_loop, verify_paths
 
-    from surrogate.errors import InputError
-    from surrogate.optimise import load_fits, read_table
-    from surrogate.optimise.fits import _atomic_write_text
-    from surrogate.sim.config import load_sim_config
-    from surrogate.verify import verify_table
-
-    if args.points < 1:
-        raise InputError(f"--points must be at least 1, got {args.points}")
-    table = read_table(args.table)
-    fits = load_fits(args.fits) if args.fits else None
-    cfg = load_sim_config(args.sim_config)
-    if args.out and not Path(args.out).parent.exists():
-        raise InputError(f"--out directory {str(Path(args.out).parent)!r} does not exist")
-    report = verify_table(table, args.points, args.seed, cfg, fits)
+    report = verify_closed_loop(args.table, VerifyOptions(points=args.points, seed=args.seed),
+                                fits=args.fits, sim_config=args.sim_config, out=args.out)
     print(report.text())
     if args.out:
-        out = Path(args.out)
-        _atomic_write_text(out, report.points.to_csv(index=False, float_format="%.10g"))
-        side = out.with_suffix(".summary.json")
-        _atomic_write_text(side, json.dumps(report.summary, indent=1))
+        out, side = verify_paths(args.out)
         print(f"wrote {out} and {side.name}")
     return 0

@@ -9,20 +9,34 @@ function, knee point, lexicographic order). :func:`optimise_table` composes
 them over the breakpoints.
 """
 
-from surrogate.optimise.config import OptimiseConfig, load_optimise_config
-from surrogate.optimise.fits import PolynomialFits, demo_fits, load_fits
-from surrogate.optimise.methods import (
-    AchievementScalarisation,
-    CellSolution,
-    Normalisation,
-    SingleObjective,
-    WeightedSum,
-    objective_ranges,
-    solve,
-)
-from surrogate.optimise.pareto import Front, epsilon_front, knee_point, lexicographic, nondominated
-from surrogate.optimise.problem import CellProblem, TorqueBounds, torque_bounds
-from surrogate.optimise.table import CrossingTable, cell_problems, optimise_table, read_table
+# Names are imported on first use: reading an optimiser config (a study does)
+# needs neither pandas nor the solvers.
+_LAZY = {
+    "OptimiseConfig": "surrogate.optimise.config",
+    "load_optimise_config": "surrogate.optimise.config",
+    "PolynomialFits": "surrogate.optimise.fits",
+    "demo_fits": "surrogate.optimise.fits",
+    "load_fits": "surrogate.optimise.fits",
+    "AchievementScalarisation": "surrogate.optimise.methods",
+    "CellSolution": "surrogate.optimise.methods",
+    "Normalisation": "surrogate.optimise.methods",
+    "SingleObjective": "surrogate.optimise.methods",
+    "WeightedSum": "surrogate.optimise.methods",
+    "objective_ranges": "surrogate.optimise.methods",
+    "solve": "surrogate.optimise.methods",
+    "Front": "surrogate.optimise.pareto",
+    "epsilon_front": "surrogate.optimise.pareto",
+    "knee_point": "surrogate.optimise.pareto",
+    "lexicographic": "surrogate.optimise.pareto",
+    "nondominated": "surrogate.optimise.pareto",
+    "CellProblem": "surrogate.optimise.problem",
+    "TorqueBounds": "surrogate.optimise.problem",
+    "torque_bounds": "surrogate.optimise.problem",
+    "CrossingTable": "surrogate.optimise.table",
+    "cell_problems": "surrogate.optimise.table",
+    "optimise_table": "surrogate.optimise.table",
+    "read_table": "surrogate.optimise.table",
+}
 
 __all__ = [
     "OptimiseConfig",
@@ -50,3 +64,15 @@ __all__ = [
     "optimise_table",
     "read_table",
 ]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'surrogate.optimise' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

@@ -1,11 +1,18 @@
 """The pipeline: doe -> fit -> optimise -> export -> verify -> report.
 
-Each stage is one of the subcommands, called with arguments derived from the
-study; its *input key* hashes those arguments, the contents of its input
-files and the package version. A stage whose key and outputs match the
-manifest of the previous run is skipped, so a rerun with nothing changed does
-nothing, a change of the optimiser weights reruns optimise and what follows,
-and a change of the vehicle reruns everything from the DoE.
+Each stage is one call of a stage function of :mod:`surrogate.stages`, with
+options derived from the study; the objects a stage returns (the ``FitSet``,
+the ``CrossingTable``) are handed to the stages after it, and a stage whose
+inputs come from a skipped stage reads them from the run directory.
+
+A stage's *input key* hashes its options, the contents of its input files
+and the package version. A stage whose key and outputs match the manifest of
+the previous run is skipped, so a rerun with nothing changed does nothing, a
+change of the optimiser weights reruns optimise and what follows, and a
+change of the vehicle reruns everything from the DoE. The manifest names
+files relative to the run directory, and the key names no path at all, so a
+run directory that is moved or copied (with or without its checkout) keeps
+every stage up to date.
 """
 
 from __future__ import annotations
@@ -18,8 +25,6 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import tomli_w
 
 from surrogate import __version__
 from surrogate.errors import InputError
@@ -40,67 +45,93 @@ def sha256_file(path: Path) -> str:
 
 @dataclass
 class Context:
-    """What a stage needs: the study, the run directory and the runtime options."""
+    """What a stage needs: the study, the run directory, the runtime options and the
+    objects the stages before it returned in this run."""
 
     study: Study
     run_dir: Path
     jobs: int | None = None
     scheduler: str | None = None
     quiet: bool = False
+    results: dict = field(default_factory=dict)
 
     def path(self, *parts: str) -> Path:
         return self.run_dir.joinpath(*parts)
 
+    def result(self, stage: str, *parts: str):
+        """The object ``stage`` returned in this run, else its file in the run directory."""
+        return self.results.get(stage, self.path(*parts))
+
 
 @dataclass(frozen=True)
 class Stage:
-    """A pipeline stage: the subcommand calls it makes and the files it reads and writes.
+    """A pipeline stage: what it runs, what defines its result, what it reads and writes.
 
-    ``calls(ctx)`` returns the argument lists of the subcommands to run (or
-    a Python callable for the report); ``inputs(ctx)`` the files whose content
-    keys the stage; ``outputs(ctx)`` the files it must leave behind.
+    ``run(ctx)`` calls the stage function and returns its object;
+    ``options(ctx)`` the JSON-able settings that define the result (no paths,
+    no runtime options such as the number of workers); ``inputs(ctx)`` maps a
+    name of each input file (for the key: a path in the run directory or a
+    study key such as ``doe.design``) to its path; ``outputs(ctx)`` the files
+    (or directories) it must leave behind.
     """
 
     name: str
-    calls: Callable
+    run: Callable
+    options: Callable
     inputs: Callable
     outputs: Callable
     enabled: Callable = field(default=lambda ctx: True)
 
 
-def _subcommand(argv: list[str]) -> None:
-    from surrogate.cli import build_parser
-
-    args = build_parser().parse_args(argv)
-    code = args._run(args)
-    if code:
-        raise InputError(f"stage command 'surrogate {' '.join(argv)}' exited with {code}")
+def _sim_config_file(ctx) -> Path | None:
+    """The study's [simulator] table (a design file may carry its own instead)."""
+    return ctx.path("config", "simulator.toml") if ctx.study.simulator else None
 
 
-def _doe_calls(ctx):
-    s = ctx.study
-    # the study's [simulator] table (a design file may carry its own instead)
-    common = ["--config", str(ctx.path("config", "simulator.toml"))] if s.simulator else []
+def _doe_options(ctx):
+    from surrogate.stages import DoeOptions
+
     if ctx.scheduler:
-        common += ["--scheduler", ctx.scheduler]
-    elif ctx.jobs:
-        common += ["--jobs", str(ctx.jobs)]
-    if ctx.quiet:
-        common += ["--quiet"]
-    calls = [["doe", s.resolve(s.doe.design), "--out", str(ctx.path("doe", "dataset.csv")),
-              *common]]
-    if s.doe.heldout:
-        calls.append(["doe", s.resolve(s.doe.heldout), "--out",
-                      str(ctx.path("doe", "heldout.csv")), *common])
-    return calls
+        return DoeOptions(scheduler=ctx.scheduler, progress=False if ctx.quiet else None)
+    return DoeOptions(jobs=ctx.jobs, progress=False if ctx.quiet else None)
 
 
-def _design_files(ctx):
+def _doe_run(ctx):
+    from surrogate.stages import doe_command, run_doe
+
     s = ctx.study
-    files = [ctx.path("config", "simulator.toml")]
-    for ref in (s.doe.design, s.doe.heldout):
-        if ref and Path(s.resolve(ref)).is_file():
-            files.append(Path(s.resolve(ref)))
+    options = _doe_options(ctx)
+    config = _sim_config_file(ctx)
+    runs = [("dataset", s.doe.design)] + ([("heldout", s.doe.heldout)] if s.doe.heldout else [])
+    results = []
+    for name, ref in runs:
+        design, out = s.resolve(ref), ctx.path("doe", f"{name}.csv")
+        results.append(run_doe(design, out, options, config=config,
+                               command=doe_command(design, out, options, config=config)))
+    return results
+
+
+def _doe_key_options(ctx):
+    s = ctx.study
+    named = _named_designs()
+    return {"design": s.doe.design if s.doe.design in named else "file",
+            "heldout": (s.doe.heldout if s.doe.heldout in named else "file")
+            if s.doe.heldout else "", "simulator": bool(s.simulator)}
+
+
+def _named_designs():
+    from surrogate.doe import NAMED_DESIGNS
+
+    return NAMED_DESIGNS
+
+
+def _doe_inputs(ctx):
+    s = ctx.study
+    files = {"config/simulator.toml": ctx.path("config", "simulator.toml")}
+    for key in ("design", "heldout"):
+        ref = getattr(s.doe, key)
+        if ref and ref not in _named_designs() and Path(s.resolve(ref)).is_file():
+            files[f"doe.{key}"] = Path(s.resolve(ref))
     return files
 
 
@@ -111,17 +142,20 @@ def _doe_outputs(ctx):
     return out
 
 
-def _fit_calls(ctx):
+def _fit_options(ctx):
+    from surrogate.stages import FitOptions
+
     f = ctx.study.fit
-    calls = [["fit", str(ctx.path("doe", "dataset.csv")), "--out",
-              str(ctx.path("fit", "fits.json")), "--cv-folds", str(f.cv_folds),
-              "--seed", str(f.seed), "--figures", str(ctx.path("fit", "figures")),
-              *[a for m in f.nonnegative for a in ("--nonnegative", m)]]]
-    if ctx.study.doe.heldout:
-        calls.append(["validate", str(ctx.path("fit", "fits.json")),
-                      str(ctx.path("doe", "heldout.csv")), "--out",
-                      str(ctx.path("fit", "validation.csv"))])
-    return calls
+    return FitOptions(cv_folds=f.cv_folds, seed=f.seed, nonnegative=f.nonnegative)
+
+
+def _fit_run(ctx):
+    from surrogate.stages import fit_dataset
+
+    heldout = ctx.path("doe", "heldout.csv") if ctx.study.doe.heldout else None
+    return fit_dataset(ctx.path("doe", "dataset.csv"), _fit_options(ctx),
+                       out=ctx.path("fit", "fits.json"), figures=ctx.path("fit", "figures"),
+                       heldout=heldout, validation_out=ctx.path("fit", "validation.csv"))
 
 
 def _fit_outputs(ctx):
@@ -131,61 +165,94 @@ def _fit_outputs(ctx):
     return out
 
 
-def _optimise_calls(ctx):
-    return [["optimise", str(ctx.path("fit", "fits.json")), "--out",
-             str(ctx.path("optimise", "table.csv")), "--config",
-             str(ctx.path("config", "optimise.toml")), "--figures",
-             str(ctx.path("optimise", "figures"))]]
+def _optimise_run(ctx):
+    from surrogate.optimise import load_optimise_config
+    from surrogate.stages import optimise_fits
+
+    return optimise_fits(ctx.result("fit", "fit", "fits.json"),
+                         load_optimise_config(ctx.path("config", "optimise.toml")),
+                         out=ctx.path("optimise", "table.csv"),
+                         figures=ctx.path("optimise", "figures"))
 
 
-def _export_calls(ctx):
+def _export_options(ctx):
+    from surrogate.stages import ExportOptions
+
     e = ctx.study.export
-    return [["export", str(ctx.path("optimise", "table.csv")), "--format", ",".join(e.formats),
-             "--out", str(ctx.path("export")), "--prefix", e.prefix]]
+    return ExportOptions(formats=e.formats, prefix=e.prefix)
 
 
-def _export_outputs(ctx):
-    return [ctx.path("export")]
+def _export_run(ctx):
+    from surrogate.stages import write_exports
+
+    return write_exports(ctx.result("optimise", "optimise", "table.csv"), ctx.path("export"),
+                         _export_options(ctx))
 
 
-def _verify_calls(ctx):
+def _verify_options(ctx):
+    from surrogate.stages import VerifyOptions
+
     v = ctx.study.verify
-    return [["verify", str(ctx.path("optimise", "table.csv")), "--points", str(v.points),
-             "--seed", str(v.seed), "--sim-config", str(ctx.path("config", "simulator.toml")),
-             "--fits", str(ctx.path("fit", "fits.json")),
-             "--out", str(ctx.path("verify", "verify.csv"))]]
+    return VerifyOptions(points=v.points, seed=v.seed)
 
 
-def _report_calls(ctx):
-    from surrogate.pipeline.report import write_report
+def _verify_run(ctx):
+    from surrogate.stages import verify_closed_loop
 
-    return [lambda: write_report(ctx)]
+    return verify_closed_loop(ctx.result("optimise", "optimise", "table.csv"),
+                              _verify_options(ctx), fits=ctx.result("fit", "fit", "fits.json"),
+                              sim_config=ctx.path("config", "simulator.toml"),
+                              out=ctx.path("verify", "verify.csv"))
+
+
+def _report_run(ctx):
+    from surrogate.stages import write_report
+
+    return write_report(ctx.study, ctx.run_dir)
+
+
+def _files(ctx, *names):
+    return {n: ctx.path(*n.split("/")) for n in names}
+
+
+def _report_inputs(ctx):
+    files = {}
+    for st in STAGES[:-1]:
+        if st.enabled(ctx):
+            files.update({_relative(p, ctx.run_dir): p for p in st.outputs(ctx)})
+    files.update(_files(ctx, "config/study.toml"))
+    return files
 
 
 STAGES = (
-    Stage("doe", _doe_calls, _design_files, _doe_outputs),
-    Stage("fit", _fit_calls, lambda c: [c.path("doe", "dataset.csv")]
-          + ([c.path("doe", "heldout.csv")] if c.study.doe.heldout else []), _fit_outputs),
-    Stage("optimise", _optimise_calls,
-          lambda c: [c.path("fit", "fits.json"), c.path("config", "optimise.toml")],
+    Stage("doe", _doe_run, _doe_key_options, _doe_inputs, _doe_outputs),
+    Stage("fit", _fit_run, lambda c: _fit_options(c).to_dict(),
+          lambda c: _files(c, "doe/dataset.csv",
+                           *(["doe/heldout.csv"] if c.study.doe.heldout else [])),
+          _fit_outputs),
+    Stage("optimise", _optimise_run, lambda c: {},
+          lambda c: _files(c, "fit/fits.json", "config/optimise.toml"),
           lambda c: [c.path("optimise", "table.csv")]),
-    Stage("export", _export_calls, lambda c: [c.path("optimise", "table.csv")],
-          _export_outputs),
-    Stage("verify", _verify_calls,
-          lambda c: [c.path("optimise", "table.csv"), c.path("fit", "fits.json"),
-                     c.path("config", "simulator.toml")],
+    Stage("export", _export_run, lambda c: _export_options(c).to_dict(),
+          lambda c: _files(c, "optimise/table.csv"), lambda c: [c.path("export")]),
+    Stage("verify", _verify_run, lambda c: _verify_options(c).to_dict(),
+          lambda c: _files(c, "optimise/table.csv", "fit/fits.json", "config/simulator.toml"),
           lambda c: [c.path("verify", "verify.csv")],
           enabled=lambda c: c.study.verify.points > 0),
-    Stage("report", _report_calls,
-          lambda c: [p for st in STAGES[:-1] if st.enabled(c) for p in st.outputs(c)]
-          + [c.path("config", "study.toml")],
+    Stage("report", _report_run, lambda c: {}, _report_inputs,
           lambda c: [c.path("report.html")]),
 )
 STAGE_NAMES = tuple(s.name for s in STAGES)
 
 
-def _content_key(paths) -> dict:
-    """Hashes of files, or of every file in a directory, relative names as keys."""
+def _relative(path, run_dir) -> str:
+    """``path`` relative to the run directory, with forward slashes."""
+    return Path(os.path.relpath(path, run_dir)).as_posix()
+
+
+def _content_key(paths, run_dir) -> dict:
+    """Hashes of files, or of every file in a directory, named relative to the run
+    directory (``None``: missing)."""
     out = {}
     for p in paths:
         p = Path(p)
@@ -193,45 +260,20 @@ def _content_key(paths) -> dict:
             for f in sorted(p.rglob("*")):
                 if f.is_file() and f.suffix != ".sqlite" and not f.name.endswith(
                         (".sqlite-wal", ".sqlite-shm")):
-                    out[str(f)] = sha256_file(f)
+                    out[_relative(f, run_dir)] = sha256_file(f)
         elif p.is_file():
-            out[str(p)] = sha256_file(p)
+            out[_relative(p, run_dir)] = sha256_file(p)
         else:
-            out[str(p)] = None
+            out[_relative(p, run_dir)] = None
     return out
 
 
 def _stage_key(stage: Stage, ctx: Context) -> str:
-    calls = [c if isinstance(c, list) else "python" for c in stage.calls(ctx)]
-    run = str(ctx.run_dir)
-    calls = [[a.replace(run, "$RUN") for a in c] if isinstance(c, list) else c for c in calls]
-    inputs = {k.replace(run, "$RUN"): v for k, v in _content_key(stage.inputs(ctx)).items()}
-    blob = json.dumps({"stage": stage.name, "calls": _strip_runtime(calls), "inputs": inputs,
+    inputs = {name: sha256_file(p) if Path(p).is_file() else None
+              for name, p in stage.inputs(ctx).items()}
+    blob = json.dumps({"stage": stage.name, "options": stage.options(ctx), "inputs": inputs,
                        "version": __version__}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
-
-
-def _strip_runtime(calls):
-    """Drop --jobs, --scheduler and --quiet: they change where and how verbosely the
-    trials run, not what they give."""
-    out = []
-    for c in calls:
-        if not isinstance(c, list):
-            out.append(c)
-            continue
-        keep, skip = [], False
-        for a in c:
-            if skip:
-                skip = False
-                continue
-            if a in ("--jobs", "--scheduler"):
-                skip = True
-                continue
-            if a == "--quiet":
-                continue
-            keep.append(a)
-        out.append(keep)
-    return out
 
 
 @dataclass
@@ -253,6 +295,8 @@ class PipelineResult:
 
 def _write_configs(ctx: Context) -> None:
     """The resolved configs of the study, written beside the results."""
+    import tomli_w
+
     from surrogate.optimise.config import OptimiseConfig
     from surrogate.sim.config import SimConfig
 
@@ -320,13 +364,13 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
         if not stage.enabled(ctx):
             records.append(StageRecord(stage.name, "disabled"))
             continue
-        missing = [p for p in stage.inputs(ctx) if not Path(p).exists()]
+        missing = [p for p in stage.inputs(ctx).values() if not Path(p).exists()]
         if missing:
             raise InputError(f"stage {stage.name} needs {missing[0]}, which does not exist; "
                              "run the earlier stages first (without --only)")
         key = _stage_key(stage, ctx)
         prev = manifest["stages"].get(stage.name, {})
-        outputs_now = _content_key(stage.outputs(ctx))
+        outputs_now = _content_key(stage.outputs(ctx), ctx.run_dir)
         up_to_date = (prev.get("input_key") == key and prev.get("outputs") == outputs_now
                       and all(v is not None for v in outputs_now.values()))
         if up_to_date and not force:
@@ -334,23 +378,19 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
             continue
         for out in stage.outputs(ctx):
             Path(out).parent.mkdir(parents=True, exist_ok=True)
+        log.info("stage %s: running", stage.name)
         t0 = time.perf_counter()
-        for call in stage.calls(ctx):
-            if isinstance(call, list):
-                log.info("stage %s: surrogate %s", stage.name, " ".join(call))
-                _subcommand(call)
-            else:
-                call()
+        ctx.results[stage.name] = stage.run(ctx)
         seconds = time.perf_counter() - t0
         manifest["stages"][stage.name] = {
             "input_key": key,
-            "inputs": _content_key(stage.inputs(ctx)),
-            "outputs": _content_key(stage.outputs(ctx)),
-            "calls": [c if isinstance(c, list) else "report" for c in stage.calls(ctx)],
+            "options": stage.options(ctx),
+            "inputs": _content_key(stage.inputs(ctx).values(), ctx.run_dir),
+            "outputs": _content_key(stage.outputs(ctx), ctx.run_dir),
             "seconds": round(seconds, 3),
             "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         }
-        manifest["study"] = str(study.path)
+        manifest["study"] = _relative(study.path, ctx.run_dir)
         manifest["version"] = __version__
         tmp = manifest_path.with_suffix(".tmp")
         tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True))

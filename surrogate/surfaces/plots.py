@@ -25,7 +25,8 @@ from matplotlib.figure import Figure
 from surrogate.surfaces.dataset import TAU_METRIC
 from surrogate.surfaces.validation import frame_predictions
 
-__all__ = ["plot_surfaces", "plot_parity", "plot_residuals", "write_figures", "LABELS"]
+__all__ = ["plot_surfaces", "plot_parity", "plot_residuals", "write_figures", "figure_paths",
+           "LABELS"]
 
 LABELS = {
     "delta_ec_j": "ΔEc (J)",
@@ -134,14 +135,19 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
+def figure_paths(fitset, outdir) -> list:
+    """The files :func:`write_figures` writes, in its order."""
+    outdir = Path(outdir)
+    surfaces = [outdir / f"surface_{m.replace('@', '_at_')}.png" for m in fitset.metrics]
+    return [*surfaces, outdir / "parity.png", outdir / "residuals.png"]
+
+
 def write_figures(fitset, df, outdir) -> list:
     """Write ``surface_<metric>.png``, ``parity.png`` and ``residuals.png``."""
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for metric in fitset.metrics:
-        name = metric.replace("@", "_at_")
-        paths.append(_save(plot_surfaces(fitset, df, metric), outdir / f"surface_{name}.png"))
-    paths.append(_save(plot_parity(fitset, df), outdir / "parity.png"))
-    paths.append(_save(plot_residuals(fitset, df), outdir / "residuals.png"))
+    Path(outdir).mkdir(parents=True, exist_ok=True)
+    *surfaces, parity, residuals = figure_paths(fitset, outdir)
+    paths = [_save(plot_surfaces(fitset, df, metric), path)
+             for metric, path in zip(fitset.metrics, surfaces, strict=True)]
+    paths.append(_save(plot_parity(fitset, df), parity))
+    paths.append(_save(plot_residuals(fitset, df), residuals))
     return paths

@@ -1,4 +1,4 @@
-"""``report.html``: the figures and tables of a run, and the paper's trends beside ours."""
+"""The HTML of ``report.html``: the figures and tables of a run, the paper's trends beside ours."""
 
 from __future__ import annotations
 
@@ -7,9 +7,10 @@ import html
 import json
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["write_report"]
+__all__ = ["render_report"]
 
 _CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:0.85em}
@@ -166,11 +167,21 @@ def _trial_figure(ctx) -> str:
                       "CDWO (ms)", "Δx_w (mm)", "speed loss (m/s)"], rows, left=0))
 
 
-def write_report(ctx) -> Path:
-    """Write ``report.html`` in the run directory from the stages' outputs."""
+@dataclass(frozen=True)
+class _Run:
+    study: object
+    run_dir: Path
+
+    def path(self, *parts: str) -> Path:
+        return self.run_dir.joinpath(*parts)
+
+
+def render_report(study, run_dir) -> Path:
+    """Write ``report.html`` in ``run_dir`` from the stages' outputs there."""
     from surrogate import __version__
 
-    s = ctx.study
+    ctx = _Run(study, Path(run_dir))
+    s = study
     fits = ctx.path("fit", "fits.json")
     name = html.escape(s.study.name)
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{name}"

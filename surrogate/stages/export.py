@@ -1,0 +1,57 @@
+"""The export stage: a table as CSV matrices, JSON, C99 or DCM for embedded controllers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from surrogate._typedconfig import ConfigMapping, check_fields, spec
+
+__all__ = ["ExportOptions", "write_exports"]
+
+
+@dataclass(frozen=True)
+class ExportOptions(ConfigMapping):
+    """Options of :func:`write_exports`."""
+
+    formats: tuple[str, ...] = spec(("csv", "json", "c", "dcm"),
+                                    doc="Formats to write: csv, json, c, dcm.")
+    prefix: str = spec("crossing", doc="Prefix of the file names and of the C and DCM "
+                                       "symbols.")
+
+    def __post_init__(self):
+        object.__setattr__(self, "formats", tuple(dict.fromkeys(self.formats)))
+        check_fields(self)
+
+
+def write_exports(table, out_dir, options: ExportOptions | None = None) -> list[Path]:
+    """Write ``table`` in every format of the options into ``out_dir``.
+
+    Parameters
+    ----------
+    table : CrossingTable, str or Path
+        The table, or its CSV written by :func:`optimise_fits`.
+    out_dir : str or Path
+        Output directory (created if needed).
+    options : ExportOptions, optional
+        Formats and prefix (default: every format, prefix ``crossing``).
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order of the formats.
+
+    Raises
+    ------
+    InputError
+        Unknown format, a table that cannot be exported: before any file is
+        written.
+    """
+    from surrogate.export import export_table
+
+    opts = options or ExportOptions()
+    if isinstance(table, (str, Path)):
+        from surrogate.optimise import read_table
+
+        table = read_table(table)
+    return export_table(table, dict.fromkeys(opts.formats), out_dir, prefix=opts.prefix)
