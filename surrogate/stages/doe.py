@@ -42,11 +42,11 @@ def _design(design, config):
     from surrogate.doe import Design, load_design
 
     if isinstance(design, Design):
-        if config is not None:
+        if config:
             raise InputError("config is for a design name or file; a Design carries its own "
                              "simulator config, so drop config")
         return design
-    return load_design(design, config=config)
+    return load_design(design, config=_sim_config(config))
 
 
 def _sim_config(config):
@@ -72,7 +72,7 @@ def plan_doe(design, out, *, config=None, store=None) -> str:
     from surrogate.doe import sidecar_path, store_path
     from surrogate.doe.runner import check_output
 
-    d = _design(design, _sim_config(config))
+    d = _design(design, config)
     check_output(Path(out))
     where = store or store_path(out)
     return f"{d.describe()}\nwould write {out} and {sidecar_path(out)}, store {where}"
@@ -122,7 +122,7 @@ def run_doe(design, out, options: DoeOptions | None = None, *, config=None, stor
 
     opts = options or DoeOptions()
     return run_campaign(
-        _design(design, _sim_config(config)), out, jobs=opts.jobs, scheduler=opts.scheduler,
+        _design(design, config), out, jobs=opts.jobs, scheduler=opts.scheduler,
         store=store, trial_function=opts.trial_function, retry_failed=opts.retry_failed,
         progress=opts.progress, command=command,
     )

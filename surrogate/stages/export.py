@@ -16,7 +16,7 @@ class ExportOptions(ConfigMapping):
 
     formats: tuple[str, ...] = spec(("csv", "json", "c", "dcm"),
                                     doc="Formats to write: csv, json, c, dcm.")
-    prefix: str = spec("crossing", doc="Prefix of the file names and of the C and DCM "
+    prefix: str = spec("crossing", doc="Prefix of the C and DCM files and of their "
                                        "symbols.")
 
     def __post_init__(self):
