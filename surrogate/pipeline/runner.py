@@ -112,11 +112,14 @@ def _doe_run(ctx):
 
 
 def _doe_key_options(ctx):
+    """A named design counts by its name, a design file by its content (an input)."""
     s = ctx.study
-    named = _named_designs()
-    return {"design": s.doe.design if s.doe.design in named else "file",
-            "heldout": (s.doe.heldout if s.doe.heldout in named else "file")
-            if s.doe.heldout else "", "simulator": bool(s.simulator)}
+
+    def design(ref):
+        return ref if not ref or ref in _named_designs() else "file"
+
+    return {"design": design(s.doe.design), "heldout": design(s.doe.heldout),
+            "simulator": bool(s.simulator)}
 
 
 def _named_designs():
