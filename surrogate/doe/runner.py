@@ -119,7 +119,7 @@ def failed_row(trial: Mapping, config: SimConfig, message: str) -> dict:
         tau_nm=math.nan if t["tau_nm"] is None else t["tau_nm"],
         torque_policy="hold-speed" if t["tau_nm"] is None else "constant",
         status="failed", message=message.splitlines()[0] if message else "failed",
-        crossed=False, tipped_over=False, dxw_exceeds_limit=False,
+        crossed=False, tipped_over=False, dxw_exceeds_limit=False, lands_on_wheels=False,
         dxw_limit_m=config.vehicle.dxw_limit_m, n_steps=0,
     )
     return row

@@ -17,7 +17,8 @@ from surrogate.errors import InputError
 from surrogate.sim.columns import DATASET_COLUMNS
 from surrogate.sim.config import SimConfig, load_sim_config
 from surrogate.sim.metrics import compute_metrics, time_series
-from surrogate.sim.stepper import Trajectory, Trial, run_trial
+from surrogate.sim.stepper import run_trial
+from surrogate.sim.trajectory import Trajectory, Trial
 
 __all__ = [
     "SimConfig", "load_sim_config", "Trial", "Trajectory", "CrossingResult",
@@ -121,7 +122,7 @@ def simulate_row(trial: dict, config: SimConfig | None = None) -> dict:
                    tau_nm=float("nan") if t.tau_nm is None else t.tau_nm,
                    torque_policy="hold-speed" if t.tau_nm is None else "constant",
                    status="failed", message=f"{type(exc).__name__}: {exc}".splitlines()[0],
-                   crossed=False, tipped_over=False, dxw_exceeds_limit=False,
+                   crossed=False, tipped_over=False, dxw_exceeds_limit=False, lands_on_wheels=False,
                    dxw_limit_m=cfg.vehicle.dxw_limit_m, n_steps=0)
         return row
     return compute_metrics(traj)

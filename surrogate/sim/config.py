@@ -183,21 +183,63 @@ class ObstacleConfig:
 class SolverConfig:
     """Time stepping and termination."""
 
-    time_step_s: float = spec(1e-4, doc="Fixed physics time step.", range=(1e-7, 1e-2))
+    time_step_s: float = spec(
+        1e-4, doc="Base physics time step (rolling on a surface); see impact_substeps and "
+        "flight_step_multiple for the steps through impacts and in free flight.",
+        range=(1e-7, 1e-2),
+    )
+    impact_substeps: int = spec(
+        10, doc="Steps per time_step_s while a wheel touches (or is about to touch) an "
+        "obstacle edge or approaches a surface faster than impact_speed_m_s.",
+        range=(1, 1000),
+    )
+    flight_step_multiple: int = spec(
+        4, doc="Free-flight step as a multiple of time_step_s (no terrain within reach of "
+        "any wheel).", range=(1, 100),
+    )
+    impact_speed_m_s: float = spec(
+        0.2, doc="Approach speed of a wheel towards a surface above which its contact is "
+        "an impact (fine steps).", range=(0.0, 100.0),
+    )
+    collision_fine_s: float = spec(
+        0.03, doc="Fine steps for this long after the start of each collision (the front "
+        "wheel from t1, the rear from t2_contact) while its wheel is pressed on the "
+        "obstacle's front edge.", range=(0.0, 10.0),
+    )
+    collision_gap_s: float = spec(
+        1e-3, doc="A collision ends when its normal force has stayed zero for this long (its "
+        "end is the start of that interval): a momentary release does not end it.",
+        range=(0.0, 1.0),
+    )
     mass_matrix_interval_steps: int = spec(
-        10, doc="Steps between updates of the mass matrix used by the implicit contact "
-        "forces when no wheel touches the obstacle (every step while one does).",
+        10, doc="Base steps between updates of the mass matrix used by the implicit contact "
+        "forces when no wheel touches the obstacle (every base step while one does).",
         range=(1, 10000),
     )
     max_time_s: float = spec(
-        3.0, doc="Simulated time after which a trial that has not crossed stops.",
+        3.0, doc="Simulated time after which a run stops whatever its state.",
         range=(0.01, 100.0),
     )
-    after_apogee_s: float = spec(
-        0.05,
-        doc="After t2, the run stops once the rear axle is past the obstacle's front face "
-        "and the CoG has made no new height maximum for this long.",
+    min_flight_s: float = spec(
+        0.005, doc="Shortest interval without wheel-terrain contact, ending after t2, that "
+        "counts as the flight before the landing.", range=(0.0, 10.0),
+    )
+    settle_s: float = spec(
+        0.05, doc="After t2, the run ends once the vehicle has been on the terrain, past the "
+        "obstacle's front face, with small pitch rate and vertical speed for this long.",
         range=(0.001, 10.0),
+    )
+    settle_pitch_rate_rad_s: float = spec(
+        2.0, doc="Pitch-rate magnitude below which the vehicle counts as settled.",
+        range=(1e-3, 100.0),
+    )
+    settle_vertical_speed_m_s: float = spec(
+        0.2, doc="Vertical-speed magnitude below which the vehicle counts as settled.",
+        range=(1e-4, 100.0),
+    )
+    cdwo_fraction: float = spec(
+        0.99, doc="CDWO ends when the front suspension's shortening first reaches this "
+        "fraction of its maximum in the front collision.", range=(0.5, 1.0),
     )
     tip_over_pitch_deg: float = spec(
         90.0, doc="Pitch magnitude that counts as tipped over.", range=(1.0, 180.0)

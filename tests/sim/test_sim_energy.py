@@ -25,11 +25,14 @@ CONSERVATIVE = SimConfig(
     vehicle=VehicleConfig(vertical_damping_ns_mm=0.0, bump_stop_damping_ns_mm=0.0),
     contact=ContactConfig(damping_ns_mm=0.0, mu_static=0.0, mu_dynamic=0.0),
     drive=DriveConfig(speed_kp_nm_s_m=0.0, speed_ki_nm_m=0.0),
-    solver=SolverConfig(max_time_s=0.4),
+    # The free-flight step (4 base steps by default) integrates the undamped bump stops of
+    # this model with a drift of 5 % at 1e-4 s (3 % at half the step); a uniform step
+    # isolates what this test checks, the force mapping.
+    solver=SolverConfig(max_time_s=0.4, flight_step_multiple=1),
 )
 
 
-def _energies(traj, every=100):
+def _energies(traj, every_s=1e-3):
     cfg = traj.config
     v, g = cfg.vehicle, traj.geometry
     law = ContactLaw.from_config(cfg.contact)
@@ -43,7 +46,8 @@ def _energies(traj, every=100):
         body = build_vehicle(client, cfg, g)
         masses = [p.getDynamicsInfo(body, j, physicsClientId=client)[0] for j in range(13)]
         kinetic, potential = [], []
-        for i in range(0, len(traj["t"]), every):
+        t = traj["t"]
+        for i in np.unique(np.searchsorted(t, np.arange(0.0, t[-1], every_s))):
             X, Z, th, qfx, qfz, qrz = (float(traj[c][i]) for c in
                                        ("x", "z", "theta", "qfx", "qfz", "qrz"))
             q = [X, Z, th, qfx, qfz, 0.0, qfx, qfz, 0.0, qrz, 0.0, qrz, 0.0]
@@ -72,13 +76,14 @@ def _energies(traj, every=100):
 
 
 def _total_energy_drift(case, dt):
-    cfg = dataclasses.replace(CONSERVATIVE, solver=SolverConfig(max_time_s=0.4, time_step_s=dt))
+    cfg = dataclasses.replace(CONSERVATIVE, solver=dataclasses.replace(CONSERVATIVE.solver,
+                                                                    time_step_s=dt))
     if case == "drop-on-flat":
         traj = run_trial(Trial(0.0, 2.0, 0.0), cfg, start_unloaded=True)
     else:
         traj = run_trial(Trial(0.25 * 0.0745, 3.0, 0.0), cfg)
         assert traj.events["t1_s"] is not None  # the wheels do hit the obstacle
-    kinetic, potential = _energies(traj, every=int(round(1e-3 / dt)))
+    kinetic, potential = _energies(traj)
     total = kinetic + potential
     assert np.ptp(potential) > 0.05  # energy really moves between its forms
     return np.ptp(total) / total.mean()

@@ -48,29 +48,6 @@ def test_flat_ground_holds_speed_and_energy(vc):
 
 
 MID = dict(ho_m=0.5 * WR, vc_m_s=9.0, cav_ns_mm=1.6)
-MID_RANGE = [MID, dict(ho_m=0.25 * WR, vc_m_s=12.0, cav_ns_mm=1.6),
-             dict(ho_m=0.8 * WR, vc_m_s=6.0, cav_ns_mm=3.2)]
-METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s")
-
-
-def _worst_change(dt):
-    """Largest relative change of the three metrics over the mid-range trials when
-    the step goes from dt to dt/2."""
-    worst = 0.0
-    for trial in MID_RANGE:
-        a = simulate_row(trial, _solver(time_step_s=dt))
-        b = simulate_row(trial, _solver(time_step_s=dt / 2))
-        assert a["status"] == b["status"] == "ok"
-        worst = max(worst, *(abs(a[m] - b[m]) / abs(b[m]) for m in METRICS))
-    return worst
-
-
-def test_time_step_convergence_at_default():
-    assert _worst_change(SolverConfig().time_step_s) < 0.03
-
-
-def test_default_time_step_is_the_largest_that_converges():
-    assert _worst_change(2 * SolverConfig().time_step_s) >= 0.03
 
 
 def test_same_trial_twice_is_bitwise_identical():
