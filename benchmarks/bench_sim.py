@@ -1,18 +1,28 @@
-"""Wall time of one paper trial and the per-step cost against bare stepSimulation.
+"""Wall time of one paper trial, the per-step cost against bare stepSimulation and,
+with ``--convergence``, the trajectory error of every Table-1 trial against the same
+model at ten times finer steps.
 
-Run: python benchmarks/bench_sim.py [--repeats N]
+Run: python benchmarks/bench_sim.py [--repeats N] [--convergence] [--jobs J]
 Trial: hO = 50 % wr, vc = 9 m/s, c_AV = 1.6 Ns/mm (hold speed), one core.
+Before the step-size policy (uniform 1e-4 s steps, run ending 0.05 s after
+apogee; commit 9ede123): 0.10 s per trial, 34 us per step, ratio 4.0.
 """
 
 import argparse
 import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
 
+import numpy as np
 import pybullet as p
 
 from surrogate.sim import SimConfig, simulate
 from surrogate.sim.contact import ContactLaw
+from surrogate.sim.convergence import crossing_error, refined_config
 from surrogate.sim.model import VehicleGeometry, build_vehicle
+
+WR = 0.0745
+BEFORE = {"trial_s": 0.10, "step_us": 34.0, "ratio": 4.0}
 
 
 def bare_step_us(cfg: SimConfig, steps: int) -> float:
@@ -31,26 +41,55 @@ def bare_step_us(cfg: SimConfig, steps: int) -> float:
         p.disconnect(client)
 
 
+def _pair(case):
+    h, v, c = case
+    cfg = SimConfig()
+    a = simulate(h * WR, v, c, config=cfg)
+    b = simulate(h * WR, v, c, config=refined_config(cfg))
+    return case, max(crossing_error(a, b).values())
+
+
+def convergence(jobs: int) -> None:
+    cases = [(h, v, c) for h in (0.25, 0.5, 0.8, 0.9, 1.0) for v in (3.0, 6.0, 9.0, 12.0, 15.0)
+             for c in (0.4, 0.8, 1.6, 3.2, 6.4)]
+    with ProcessPoolExecutor(jobs) as pool:
+        out = list(pool.map(_pair, cases))
+    worst = np.array([e for _, e in out])
+    k = int(np.argmax(worst))
+    print(f"Table 1, {len(cases)} trials, default vs 10x finer steps, worst signal per trial "
+          f"(RMS over the crossing, relative to range): median {100 * np.median(worst):.2f} %, "
+          f"max {100 * worst.max():.2f} % at {out[k][0]}, over 1 %: {int((worst > 0.01).sum())}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=9)
+    ap.add_argument("--convergence", action="store_true")
+    ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
     cfg = SimConfig()
     walls, per_step = [], []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
-        res = simulate(0.5 * 0.0745, 9.0, 1.6, config=cfg)
+        res = simulate(0.5 * WR, 9.0, 1.6, config=cfg)
         wall = time.perf_counter() - t0
         walls.append(wall)
         per_step.append(wall / res.row["n_steps"] * 1e6)
     n = res.row["n_steps"]
+    dts = res.trajectory["dt"]
     bare = statistics.median(bare_step_us(cfg, n) for _ in range(args.repeats))
     med_wall = statistics.median(walls)
     med_step = statistics.median(per_step)
-    print(f"trial hO=50%wr vc=9 m/s c_AV=1.6 Ns/mm: {n} steps of {cfg.solver.time_step_s:g} s")
-    print(f"one trial, median of {args.repeats}: {med_wall:.3f} s (target <= 0.5 s)")
+    kinds = ", ".join(f"{int(np.sum(np.isclose(dts, d)))} of {d:g} s" for d in np.unique(dts))
+    print(f"trial hO=50%wr vc=9 m/s c_AV=1.6 Ns/mm: {n} steps ({kinds}), "
+          f"{res.trajectory['t'][-1]:.3f} s simulated (to the landing)")
+    print(f"one trial, median of {args.repeats}: {med_wall:.3f} s (before: "
+          f"{BEFORE['trial_s']:.2f} s)")
     print(f"per step: {med_step:.1f} us; bare stepSimulation on the same multibody: "
-          f"{bare:.1f} us; ratio {med_step / bare:.2f} (target <= 1.5)")
+          f"{bare:.1f} us; ratio {med_step / bare:.2f} (before: {BEFORE['step_us']:.0f} us, "
+          f"ratio {BEFORE['ratio']:.1f})")
+    if args.convergence:
+        convergence(args.jobs)
 
 
 if __name__ == "__main__":

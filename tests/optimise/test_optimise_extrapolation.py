@@ -30,11 +30,23 @@ def test_data_box_per_height_and_between_heights(paper_fits):
     assert lo >= paper_fits.design_box["vc_m_s"][0]
 
 
-def test_cells_beyond_the_crossing_trials_get_the_fallback(paper_fits):
-    table = optimise_table(paper_fits, OptimiseConfig())
+CAPPED_HO_M = 0.9 * 0.0745
+
+
+@pytest.fixture(scope="module")
+def capped_fits():
+    """The paper data with the 90 % wr trials above 12 m/s removed."""
+    df = read_dataset(PAPER)
+    keep = ~(np.isclose(df.ho_m, CAPPED_HO_M) & (df.vc_m_s > 12.0))
+    return FitSet.fit_dataset(df[keep], seed=0, select=False)
+
+
+def test_cells_beyond_the_crossing_trials_get_the_fallback(capped_fits):
+    table = optimise_table(capped_fits, OptimiseConfig())
     f = table.frame
-    top = paper_fits.ho_levels_m[-1]
-    vmax = paper_fits.data_box_at(top)["vc_m_s"][1]
+    top = CAPPED_HO_M
+    vmax = capped_fits.data_box_at(top)["vc_m_s"][1]
+    assert vmax <= 12.0
     beyond = f[np.isclose(f.ho_m, top) & (f.vc_m_s > vmax + 1e-9)]
     assert len(beyond) > 0
     assert not beyond.feasible.any()
