@@ -152,7 +152,8 @@ def synthetic_dataset(
     df["tipped_over"] = False
     df["t1_s"] = 1.0 / df.vc_m_s
     df["t_collision_end_s"] = df.t1_s + df.cdwo_s
-    df["t2_s"] = df.t1_s + 0.32 / df.vc_m_s + df.cdwo_s
+    df["t2_contact_s"] = df.t1_s + 0.32 / df.vc_m_s + df.cdwo_s
+    df["t2_s"] = df.t2_contact_s + 2e-4
     df["t3_s"] = df.t2_s + 0.05
     df["front_contact_s"] = df.cdwo_s * 1.5
     df["dxw_limit_m"] = DXW_LIMIT_M
@@ -161,6 +162,11 @@ def synthetic_dataset(
     df["apogee_m"] = df.ho_m + 0.01 * df.vc_m_s
     df["tau_max_nm"] = tau_mean * 1.5
     df["tau_mean_nm"] = tau_mean
+    df["landing_s"] = df.t2_s + 0.02 * df.vc_m_s
+    df["airborne_s"] = df.landing_s - df.t2_s
+    df["landing_pitch_deg"] = -2.0 * df.pitch_rate_t2_rad_s
+    df["max_abs_pitch_deg"] = np.abs(df.landing_pitch_deg) + 1.0
+    df["lands_on_wheels"] = True
     df["n_steps"] = 20000
     if n_failed:
         bad = rng.choice(n, size=n_failed, replace=False)
@@ -168,6 +174,7 @@ def synthetic_dataset(
         df.loc[bad, "status"] = status
         df.loc[bad, "message"] = "synthetic failure"
         df.loc[bad, "crossed"] = False
+        df.loc[bad, "lands_on_wheels"] = False
         for col in ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m", "t2_s"):
             df.loc[bad, col] = np.nan
     return df[list(DATASET_COLUMNS)]
