@@ -31,7 +31,8 @@ __all__ = ["CrossingEvents"]
 class CrossingEvents:
     """Tracks the crossing's instants step by step and says when the run is over."""
 
-    __slots__ = ("x0", "gap", "zero_since", "min_flight", "settle_s", "settle_rate", "settle_vz", "t1", "t2_contact",
+    __slots__ = ("x0", "gap", "zero_since", "min_flight", "settle_s", "settle_rate", "settle_vz",
+                 "t1", "t2_contact",
                  "t2", "air_start", "takeoff", "landing", "settle_since", "stop_reason")
 
     def __init__(self, solver, x0_m: float):

@@ -20,7 +20,8 @@ Definitions (paper section 2.1, Figures 5-8, made precise; see
   (interpolated between samples). The front collision lasts from t1 until
   t2_contact or until a second collision: the front wheel presses on the
   obstacle's edge anew after a release of at least ``solver.collision_gap_s``,
-  its suspension back below half of its largest shortening so far. ``t_collision_end_s`` is t1 + CDWO;
+  its suspension back below half of its largest shortening so far.
+  ``t_collision_end_s`` is t1 + CDWO;
   ``front_contact_s`` the measured total time a front wheel touches the obstacle.
 - ``dxw_max_m``: maximum rearward wheel-centre travel relative to the chassis
   from the pre-constrained position C_p over [t1, t2]; it exceeds the limit

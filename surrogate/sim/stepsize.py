@@ -57,7 +57,7 @@ class StepPolicy:
         for features, vx, vz, speed in wheels:
             imp = r + self.la_imp * speed + self.margin
             far = r + self.la_flight * speed + 10.0 * self.margin
-            for feat, dist, nx, nz in features:
+            for _feat, dist, nx, nz in features:
                 if dist < imp and -(nx * vx + nz * vz) > self.v_imp:
                     return self.fine
                 if dist < far:
