@@ -10,7 +10,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from surrogate.sim import simulate  # noqa: E402
 from surrogate.sim.plots import plot_trials  # noqa: E402

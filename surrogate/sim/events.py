@@ -17,7 +17,7 @@ The instants (paper section 2.1, made precise):
   (by a wheel or the chassis) after the first flight.
 
 The run ends once the vehicle has settled (after t2, past the obstacle's front
-face, on the terrain, |pitch rate| and |vertical speed| below their settle
+face, on the terrain, the magnitudes of pitch rate and vertical speed below their settle
 thresholds for ``settle_s``), when the chassis strikes the terrain, or at
 ``max_time_s``. :mod:`surrogate.sim.metrics` recomputes every instant from the
 recorded trajectory; this tracker only decides when to stop.
