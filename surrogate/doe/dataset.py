@@ -16,11 +16,10 @@ import hashlib
 import io
 import json
 import math
-import os
-import uuid
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from surrogate._atomic import write_set, write_text
 from surrogate.errors import InputError
 from surrogate.sim.columns import DATASET_COLUMNS
 
@@ -74,17 +73,7 @@ def dataset_text(rows: Iterable[Mapping]) -> str:
 
 def atomic_write(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` through a synced temporary file and :func:`os.replace`."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        with tmp.open("x", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    write_text(path, text)
 
 
 def _json_default(obj):
@@ -98,7 +87,7 @@ def _json_default(obj):
 
 
 def write_dataset(path: str | Path, rows: Iterable[Mapping], provenance: Mapping) -> Path:
-    """Write the dataset CSV and its JSON sidecar, each atomically.
+    """Write the dataset CSV and its JSON sidecar atomically, as one set.
 
     Parameters
     ----------
@@ -121,8 +110,8 @@ def write_dataset(path: str | Path, rows: Iterable[Mapping], provenance: Mapping
     meta["csv_sha256"] = hashlib.sha256(text.encode()).hexdigest()
     meta["n_rows"] = text.count("\n") - 1
     side = sidecar_path(path)
-    atomic_write(path, text)
-    atomic_write(side, json.dumps(meta, indent=2, default=_json_default, allow_nan=False) + "\n")
+    side_text = json.dumps(meta, indent=2, default=_json_default, allow_nan=False) + "\n"
+    write_set({path: text, side: side_text})  # the CSV and its sidecar appear together
     return side
 
 

@@ -1,7 +1,11 @@
 """Writers of a :class:`~surrogate.optimise.table.CrossingTable`: CSV, JSON, C99, DCM.
 
 Every writer returns the paths it wrote; files are written to a temporary
-name and moved into place, so nothing is left half-written on an error.
+name and moved into place, so nothing is left half-written on an error, and
+:func:`export_table` writes its whole set of files together or not at all.
+A table is checked (:func:`surrogate.checks.check_table`) before anything
+is generated; text from its metadata reaches the output only if it is a
+whitelisted identifier (:func:`surrogate.checks.safe_text`).
 """
 
 from __future__ import annotations
@@ -13,9 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from surrogate import __version__
+from surrogate._atomic import write_set
+from surrogate.checks import check_table, finite_number, safe_text
 from surrogate.errors import InputError
 from surrogate.export.interp import quantise
-from surrogate.optimise.fits import _atomic_write_text
 
 __all__ = ["FORMATS", "write_csv", "write_json", "write_c", "write_dcm", "export_table",
            "JSON_SCHEMA_VERSION", "fallbacks"]
@@ -27,15 +32,16 @@ _PREFIX = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,40}$")
 
 def fallbacks(table) -> tuple[float, float]:
     """(c_AV, τ) returned for a non-finite input: maximum damping, the configured torque."""
+    check_table(table)
     fb = table.meta.get("fallback", {})
     cav = fb.get("cav_ns_mm", float(np.max(table.frame["cav_ns_mm"])))
     tau = fb.get("tau_nm", 0.0)
-    return float(cav), float(tau)
+    return (finite_number(cav, "fallback cav_ns_mm"), finite_number(tau, "fallback tau_nm"))
 
 
 def _provenance(table) -> dict:
     m = table.meta
-    return {
+    prov = {
         "surrogate_version": __version__,
         "table_sha256": m.get("table_sha256_read") or m.get("table_sha256")
         or _sha(table.csv_text()),
@@ -44,6 +50,8 @@ def _provenance(table) -> dict:
         "method": m.get("method", "unknown"),
         "tau_source": m.get("tau_source", "unknown"),
     }
+    # provenance is pasted into comments of generated code: identifiers only
+    return {k: safe_text(v, f"table metadata {k}") for k, v in prov.items()}
 
 
 def _sha(text: str) -> str:
@@ -60,9 +68,10 @@ def _check_float32_breakpoints(table):
                              "precision; space them further apart")
 
 
-def write_csv(table, out: Path) -> list[Path]:
-    """Matrices ``crossing_cav.csv`` and ``crossing_tau.csv`` (rows vc, columns hO)."""
-    paths = []
+def csv_texts(table) -> dict[str, str]:
+    """File name -> text of the CSV matrices (rows vc, columns hO)."""
+    check_table(table)
+    texts = {}
     for col, name in (("cav_ns_mm", "cav"), ("tau_nm", "tau"), ("feasible", "feasible")):
         z = table.grid(col)
         lines = ["vc_m_s\\ho_m," + ",".join(f"{h:.17g}" for h in table.ho_m)]
@@ -70,15 +79,18 @@ def write_csv(table, out: Path) -> list[Path]:
             vals = (str(int(bool(x))) for x in row) if col == "feasible" else (
                 f"{float(x):.17g}" for x in row)
             lines.append(f"{v:.17g}," + ",".join(vals))
-        p = out / f"crossing_{name}.csv"
-        _atomic_write_text(p, "\n".join(lines) + "\n")
-        paths.append(p)
-    return paths
+        texts[f"crossing_{name}.csv"] = "\n".join(lines) + "\n"
+    return texts
+
+
+def write_csv(table, out: Path) -> list[Path]:
+    """Matrices ``crossing_cav.csv`` and ``crossing_tau.csv`` (rows vc, columns hO)."""
+    return write_set({Path(out) / n: t for n, t in csv_texts(table).items()})
 
 
 def table_dict(table) -> dict:
     """The JSON document of a table (schema version :data:`JSON_SCHEMA_VERSION`)."""
-    cav_fb, tau_fb = fallbacks(table)
+    cav_fb, tau_fb = fallbacks(table)  # checks the table
     return {
         "schema": "surrogate.crossing_table.export",
         "schema_version": JSON_SCHEMA_VERSION,
@@ -97,10 +109,13 @@ def table_dict(table) -> dict:
     }
 
 
+def json_text(table) -> str:
+    """The text of ``crossing_table.json`` (strict JSON: no NaN or infinity)."""
+    return json.dumps(table_dict(table), indent=1, allow_nan=False) + "\n"
+
+
 def write_json(table, out: Path) -> list[Path]:
-    p = out / "crossing_table.json"
-    _atomic_write_text(p, json.dumps(table_dict(table), indent=1) + "\n")
-    return [p]
+    return write_set({Path(out) / "crossing_table.json": json_text(table)})
 
 
 def _cf(x) -> str:
@@ -134,6 +149,7 @@ def c_sources(table, prefix: str = "crossing") -> tuple[str, str]:
     if not _PREFIX.match(prefix):
         raise InputError("C symbol prefix must start with a letter and hold at most 41 "
                          f"letters, digits or underscores, got {prefix!r}")
+    check_table(table)
     _check_float32_breakpoints(table)
     P, U = prefix, prefix.upper()
     nv, nh = table.vc_m_s.size, table.ho_m.size
@@ -334,14 +350,11 @@ float {P}_tau_fixed(float vc_m_s, float ho_m)
 
 def write_c(table, out: Path, prefix: str = "crossing") -> list[Path]:
     h, c = c_sources(table, prefix)
-    ph, pc = out / f"{prefix}_table.h", out / f"{prefix}_table.c"
-    _atomic_write_text(ph, h)
-    _atomic_write_text(pc, c)
-    return [ph, pc]
+    return write_set({Path(out) / f"{prefix}_table.h": h, Path(out) / f"{prefix}_table.c": c})
 
 
 def _dcm_num(x) -> str:
-    return f"{float(x):.9g}"
+    return f"{finite_number(x, 'DCM value'):.9g}"
 
 
 def _dcm_lines(key, values, per_line=6, indent="   "):
@@ -354,6 +367,7 @@ def dcm_text(table, prefix: str = "crossing") -> str:
     """ASAM DCM 2.0 text: two maps (KENNFELD) with vc on X and hO on Y, and the fallbacks."""
     if not _PREFIX.match(prefix):
         raise InputError(f"DCM name prefix must be an identifier, got {prefix!r}")
+    check_table(table)
     prov = _provenance(table)
     cav_fb, tau_fb = fallbacks(table)
     L = [
@@ -391,9 +405,7 @@ def dcm_text(table, prefix: str = "crossing") -> str:
 
 
 def write_dcm(table, out: Path, prefix: str = "crossing") -> list[Path]:
-    p = out / f"{prefix}_table.dcm"
-    _atomic_write_text(p, dcm_text(table, prefix))
-    return [p]
+    return write_set({Path(out) / f"{prefix}_table.dcm": dcm_text(table, prefix)})
 
 
 def export_table(table, formats, out_dir, prefix: str = "crossing") -> list[Path]:
@@ -419,31 +431,32 @@ def export_table(table, formats, out_dir, prefix: str = "crossing") -> list[Path
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {str(out)!r} is a file; pass a directory")
-    for col in ("cav_ns_mm", "tau_nm"):
-        if not np.all(np.isfinite(table.grid(col).astype(float))):
-            raise InputError(f"table column {col!r} holds non-finite values; it cannot be "
-                             "exported")
-    # build everything first, so that an error leaves no file behind
+    check_table(table)
+    # build every file first, then write them as one set: an error leaves no file behind
+    # and an earlier export in the same folder untouched
     texts = {}
-    if "c" in formats:
-        texts["c"] = c_sources(table, prefix)
-    if "dcm" in formats:
-        texts["dcm"] = dcm_text(table, prefix)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for f in formats:
+    for f in dict.fromkeys(formats):
         if f == "csv":
-            paths += write_csv(table, out)
+            texts.update(csv_texts(table))
         elif f == "json":
-            paths += write_json(table, out)
+            texts["crossing_table.json"] = json_text(table)
         elif f == "c":
-            h, c = texts["c"]
-            ph, pc = out / f"{prefix}_table.h", out / f"{prefix}_table.c"
-            _atomic_write_text(ph, h)
-            _atomic_write_text(pc, c)
-            paths += [ph, pc]
+            h, c = c_sources(table, prefix)
+            texts[f"{prefix}_table.h"], texts[f"{prefix}_table.c"] = h, c
         else:
-            p = out / f"{prefix}_table.dcm"
-            _atomic_write_text(p, texts["dcm"])
-            paths.append(p)
-    return paths
+            texts[f"{prefix}_table.dcm"] = dcm_text(table, prefix)
+    created = [p for p in (out, *out.parents) if not p.exists()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the output folder {str(out)!r} ({exc.strerror}); "
+                         "choose a writable location") from None
+    try:
+        return write_set({out / name: text for name, text in texts.items()})
+    except InputError:
+        for p in created:  # innermost first: leave no folder behind either
+            try:
+                p.rmdir()
+            except OSError:
+                break
+        raise

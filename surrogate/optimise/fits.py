@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
+from surrogate._atomic import write_text
+from surrogate.checks import check_fit_contract
 from surrogate.errors import InputError
 
 __all__ = [
@@ -47,16 +47,7 @@ SCHEMA = "surrogate.polynomial_fits"
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text(path, text)
 
 
 class PolynomialFits:
@@ -122,6 +113,7 @@ class PolynomialFits:
         self.dxw_limit_m = float(dxw_limit_m)
         self.design_box = {k: (float(v[0]), float(v[1])) for k, v in design_box.items()}
         self._sd = {k: float(v) for k, v in (residual_sd or {}).items()}
+        check_fit_contract(self, "polynomial fits")
 
     # -- the fit-set contract --------------------------------------------------
     @property
@@ -248,6 +240,7 @@ def check_fits(fits) -> str:
     InputError
         A metric is missing or a model has variables the optimiser cannot use.
     """
+    check_fit_contract(fits)
     metrics = tuple(fits.metrics)
     pitch = PITCH_TAU if (fits.has_torque_factor and PITCH_TAU in metrics) else PITCH
     for m in (DELTA_EC, pitch, CDWO, DXW):

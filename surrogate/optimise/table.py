@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from surrogate import __version__
+from surrogate.checks import check_table, check_table_meta
 from surrogate.errors import InputError
 from surrogate.optimise import global_ as gl
 from surrogate.optimise.config import OBJECTIVES, OptimiseConfig, check_breakpoints
@@ -164,11 +165,14 @@ def read_table(path) -> CrossingTable:
     if meta_path.exists():
         try:
             meta = json.loads(meta_path.read_text())
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InputError(f"{meta_path}: not valid JSON ({exc})") from None
+        meta = dict(check_table_meta(meta, str(meta_path)))
     meta.setdefault("table_sha256", _sha(text))
     meta["table_sha256_read"] = _sha(text)
-    return CrossingTable(df, vc, ho, meta)
+    table = CrossingTable(df, vc, ho, meta)
+    check_table(table, str(path))
+    return table
 
 
 # -- setting up the cells -------------------------------------------------------

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from surrogate.checks import check_fit_contract, check_surface_fit
 from surrogate.errors import InputError
 from surrogate.surfaces import io as fits_io
 from surrogate.surfaces._checks import check_finite
@@ -415,14 +416,18 @@ class FitSet:
         """Inverse of :meth:`to_dict`."""
         try:
             fits = [SurfaceFit.from_dict(d) for d in payload["fits"]]
-            return cls(
+            for f in fits:
+                check_surface_fit(f)
+            fs = cls(
                 fits,
                 dxw_limit_m=payload["dxw_limit_m"],
                 design_box={k: tuple(v) for k, v in payload["design_box"].items()},
                 has_torque_factor=payload["has_torque_factor"],
                 info=payload.get("info", {}),
             )
-        except (KeyError, TypeError, ValueError) as exc:
+            check_fit_contract(fs)
+            return fs
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             if isinstance(exc, InputError):
                 raise
             raise InputError(
