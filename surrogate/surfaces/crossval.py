@@ -23,17 +23,35 @@ from surrogate.surfaces.lsq import solve_weighted
 from surrogate.surfaces.stats import pooled_rmse
 from surrogate.surfaces.terms import design_matrix, resolve_terms
 
-__all__ = ["kfold_splits", "kfold_rmse", "loo_rmse_bruteforce"]
+__all__ = ["check_folds", "check_seed", "kfold_splits", "kfold_rmse", "loo_rmse_bruteforce"]
 
 logger = logging.getLogger(__name__)
 
 
+def check_seed(seed) -> int:
+    """``seed`` if it is an integer in [0, 2**32 - 1], else a one-line InputError."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) \
+            or not 0 <= seed < 2**32:
+        raise InputError(f"seed must be an integer in [0, 4294967295], got {seed!r}; use a "
+                         "non-negative seed")
+    return int(seed)
+
+
+def check_folds(folds) -> int:
+    """``folds`` if it is an integer of at least 2, else a one-line InputError."""
+    if isinstance(folds, bool) or not isinstance(folds, (int, np.integer)) or folds < 2:
+        raise InputError(f"cv_folds must be an integer of at least 2, got {folds!r}; "
+                         "use 2 or more folds")
+    return int(folds)
+
+
 def kfold_splits(n: int, folds: int = 5, seed: int = 0):
     """The (train, test) index pairs of a shuffled, seeded k-fold split."""
-    if not 2 <= folds <= n:
-        raise InputError(
-            f"cv_folds must be in [2, n] = [2, {n}], got {folds}; lower cv_folds"
-        )
+    check_folds(folds)
+    if folds > n:
+        raise InputError(f"cv_folds = {folds} is more than the n = {n} points; lower "
+                         "cv_folds or add points")
+    check_seed(seed)
     return list(KFold(n_splits=folds, shuffle=True, random_state=seed).split(np.arange(n)))
 
 

@@ -82,6 +82,19 @@ REFERENCE_MODELS = {
     TAU_METRIC: "poly321",
 }
 _LEVEL_DECIMALS = 9
+#: Plausible range of every fitted column of an "ok" trial: (low, high, unit); a value
+#: outside is a corrupt or absurd row (a speed or a height must also be > 0).
+PLAUSIBLE = {
+    "ho_m": (0.0, 10.0, "m"),
+    "vc_m_s": (0.0, 1e3, "m/s"),
+    "cav_ns_mm": (0.0, 1e4, "N s/mm"),
+    TAU_DATA_COLUMN: (-1e4, 1e4, "N m"),
+    "delta_ec_j": (-1e7, 1e7, "J"),
+    "pitch_rate_t2_rad_s": (-1e5, 1e5, "rad/s"),
+    "cdwo_s": (-1e4, 1e4, "s"),
+    "dxw_max_m": (-1e2, 1e2, "m"),
+}
+_POSITIVE = ("ho_m", "vc_m_s")
 
 
 def read_dataset(path) -> pd.DataFrame:
@@ -91,12 +104,43 @@ def read_dataset(path) -> pd.DataFrame:
         raise InputError(f"dataset {path} does not exist; give the CSV written by the DoE run")
     try:
         df = pd.read_csv(path, keep_default_na=True)
+        _check_row_lengths(path)
     except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputError(f"dataset {path} is not a readable CSV ({first})") from None
     if "message" in df.columns:
         df["message"] = df["message"].astype(object).where(df["message"].notna(), "")
     return df
+
+
+def _check_row_lengths(path: Path) -> None:
+    """Every row has as many cells as the header (a cut file has not)."""
+    import csv
+
+    with path.open(newline="", encoding="utf-8") as fh:
+        rows = csv.reader(fh)
+        header = next(rows, [])
+        for n, row in enumerate(rows, start=2):
+            if row and len(row) != len(header):
+                raise InputError(
+                    f"dataset {path}: line {n} has {len(row)} cells but the header has "
+                    f"{len(header)}; the file is truncated or corrupt, write it again"
+                )
+
+
+def _check_plausible(ok: pd.DataFrame, col: str) -> None:
+    if col not in PLAUSIBLE:
+        return
+    lo, hi, unit = PLAUSIBLE[col]
+    v = ok[col].to_numpy(dtype=float)
+    bad = (v < lo) | (v > hi) | ((v <= lo) if col in _POSITIVE else False)
+    if bad.any():
+        i = int(np.argmax(bad))
+        rule = f"({lo:g}, {hi:g}]" if col in _POSITIVE else f"[{lo:g}, {hi:g}]"
+        raise InputError(
+            f"column {col} = {v[i]:g} {unit} (row {ok.index[i]}) is outside the plausible "
+            f"range {rule} {unit} of a trial of status 'ok'; fix or drop that row"
+        )
 
 
 @dataclass(frozen=True)
@@ -207,12 +251,16 @@ def prepare_dataset(df: pd.DataFrame, metrics=METRICS) -> PreparedData:
                 )
         ok[col] = values
         check_finite(ok[col].to_numpy(), col, where="in trials of status 'ok'")
+        _check_plausible(ok, col)
     limits = pd.to_numeric(df["dxw_limit_m"], errors="coerce").dropna().unique()
     if limits.size != 1:
         raise InputError(
             f"column dxw_limit_m must hold one value (8/3 dL) in every row, got "
             f"{limits.size} distinct values ({', '.join(f'{v:g}' for v in limits[:3])})"
         )
+    if not (np.isfinite(limits[0]) and 0 < limits[0] <= PLAUSIBLE["dxw_max_m"][1]):
+        raise InputError(f"column dxw_limit_m must be a positive length in m, got "
+                         f"{limits[0]:g}; fix the dataset")
     ok["level_m"] = ok["ho_m"].round(_LEVEL_DECIMALS)
     levels = np.sort(ok["level_m"].unique())
     ex_levels = pd.to_numeric(excluded_rows["ho_m"], errors="coerce").round(_LEVEL_DECIMALS)
@@ -315,6 +363,12 @@ def fit_levels(data: PreparedData, *, seed=0, cv_folds=5, models=None, normalize
         for metric in data.metrics:
             frame = data.rows_for(metric, h)
             X, y = data.design(metric, frame)
+            if len(y) < cv_folds:
+                raise InputError(
+                    f"ho_m = {h:g} m has only {len(y)} trial{'s' if len(y) != 1 else ''} "
+                    f"to fit {metric} on, fewer than the {cv_folds} cross-validation folds; "
+                    "add trials at that height or drop its rows"
+                )
             try:
                 splits = kfold_splits(len(y), cv_folds, seed)
             except InputError as exc:

@@ -24,6 +24,7 @@ from surrogate.surfaces.between import (
     interpolate_coefficients,
     leave_one_height_out,
 )
+from surrogate.surfaces.crossval import check_folds, check_seed
 from surrogate.surfaces.dataset import (
     METRICS,
     REFERENCE_MODELS,
@@ -137,6 +138,8 @@ class FitSet:
         -------
         FitSet
         """
+        check_seed(seed)
+        check_folds(cv_folds)
         data = prepare_dataset(df, metrics)
         fits, frames = fit_levels(
             data, seed=seed, cv_folds=cv_folds, models=models, normalize=normalize,

@@ -58,7 +58,7 @@ def test_generic_path_for_other_estimators():
 
 def test_folds_must_fit_in_the_data():
     X, y = data()
-    with pytest.raises(InputError, match="cv_folds must be in"):
+    with pytest.raises(InputError, match="cv_folds = 30 is more than the n = 25 points"):
         kfold_rmse(PolynomialSurface("poly21"), X, y, folds=30)
 
 
