@@ -490,8 +490,9 @@ def run_campaign(
         n_failed = _run_pending(pending, fn, config, db, connection=connection, jobs=n_jobs,
                                 total=len(unique), desc=design.name, progress=progress)
         records = {r[0]: r for r in db.records(unique)}
+        stored_rows = db.rows(unique)  # one line, not a traceback, for a damaged row
 
-    rows = [json.loads(records[k][1]) for k in keys]
+    rows = [stored_rows[k] for k in keys]
     finished = sorted(r[5] for r in records.values())
     counts = dict(Counter(r["status"] for r in rows))
     provenance = {

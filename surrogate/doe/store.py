@@ -9,6 +9,7 @@ the last few trials, never the file.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sqlite3
 from collections.abc import Iterable, Mapping
@@ -85,6 +86,28 @@ class TrialStore:
                 f"trial store {str(self.path)!r} is not writable ({exc}); pass another --store"
             ) from None
 
+    @contextlib.contextmanager
+    def _guard(self, action: str):
+        """Turn an SQLite error while ``action`` into a one-line InputError."""
+        try:
+            yield
+        except sqlite3.OperationalError as exc:
+            text = str(exc)
+            if "full" in text or "disk I/O" in text:
+                raise InputError(
+                    f"trial store {str(self.path)!r}: cannot {action} ({text}); free disk "
+                    "space and run again (finished trials are kept)"
+                ) from None
+            raise InputError(f"trial store {str(self.path)!r}: cannot {action} ({text}); "
+                             "check the file or pass another --store") from None
+        except sqlite3.DatabaseError as exc:
+            raise InputError(f"trial store {str(self.path)!r} is damaged ({exc}); delete it "
+                             "or pass another --store") from None
+
+    def _query(self, sql: str, params=(), action: str = "read the stored trials") -> list:
+        with self._guard(action):
+            return self._db.execute(sql, params).fetchall()
+
     # context manager -----------------------------------------------------
     def __enter__(self) -> TrialStore:
         return self
@@ -98,15 +121,26 @@ class TrialStore:
 
     # reading -------------------------------------------------------------
     def __len__(self) -> int:
-        return self._db.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+        return self._query("SELECT COUNT(*) FROM trials")[0][0]
 
     def keys(self) -> set[str]:
         """Keys of every stored trial."""
-        return {r[0] for r in self._db.execute("SELECT key FROM trials")}
+        return {r[0] for r in self._query("SELECT key FROM trials")}
 
     def rows(self, keys: Iterable[str]) -> dict[str, dict]:
         """``{key: row}`` for those of ``keys`` that are stored."""
-        return {k: json.loads(r) for k, r, *_ in self.records(keys)}
+        out = {}
+        for k, r, *_ in self.records(keys):
+            try:
+                row = json.loads(r)
+            except (TypeError, ValueError):
+                row = None
+            if not isinstance(row, dict):
+                raise InputError(f"trial store {str(self.path)!r}: the stored row of trial "
+                                 f"{str(k)[:16]} is not a JSON object; delete the store or "
+                                 "pass another --store")
+            out[k] = row
+        return out
 
     def records(self, keys: Iterable[str]) -> list[tuple[str, str, str, float, str, str]]:
         """``(key, row_json, status, elapsed_s, worker, finished_utc)`` of stored ``keys``."""
@@ -115,7 +149,7 @@ class TrialStore:
         for i in range(0, len(wanted), 500):
             chunk = wanted[i:i + 500]
             marks = ",".join("?" * len(chunk))
-            out.extend(self._db.execute(
+            out.extend(self._query(
                 "SELECT key, row, status, elapsed_s, worker, finished_utc FROM trials "
                 f"WHERE key IN ({marks})", chunk))
         return out
@@ -127,12 +161,17 @@ class TrialStore:
     # writing -------------------------------------------------------------
     def put(self, key: str, trial: Mapping, row: Mapping, elapsed_s: float, worker: str) -> None:
         """Store one finished trial, committed before returning (replaces an older row)."""
+        row_json = json.dumps(dict(row), allow_nan=True)
+        with self._guard("store a finished trial"):
+            self._put(key, trial, row, row_json, elapsed_s, worker)
+
+    def _put(self, key, trial, row, row_json, elapsed_s, worker) -> None:
         self._db.execute(
             "INSERT OR REPLACE INTO trials VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
             (
                 key,
                 json.dumps(dict(trial), sort_keys=True),
-                json.dumps(dict(row)),
+                row_json,
                 str(row.get("status", "")),
                 str(row.get("message", "") or ""),
                 float(elapsed_s),
@@ -143,4 +182,4 @@ class TrialStore:
 
     def check(self) -> str:
         """SQLite's integrity check: ``"ok"`` for a sound file."""
-        return self._db.execute("PRAGMA integrity_check").fetchone()[0]
+        return self._query("PRAGMA integrity_check")[0][0]
