@@ -29,6 +29,8 @@ import numpy as np
 from surrogate.errors import InputError
 
 __all__ = [
+    "SYMBOL_PREFIX",
+    "check_prefix",
     "safe_text",
     "finite_number",
     "check_breakpoint_axis",
@@ -41,6 +43,8 @@ __all__ = [
 
 #: Text that may reach generated code: identifiers, hashes, version numbers.
 _SAFE = re.compile(r"^[A-Za-z0-9_.:+-]{1,80}$")
+#: A C and DCM symbol prefix.
+SYMBOL_PREFIX = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,40}$")
 
 
 def safe_text(value, what: str) -> str:
@@ -60,6 +64,14 @@ def safe_text(value, what: str) -> str:
         raise InputError(f"{what} must be 1-80 letters, digits or '_.:+-', got {shown}; "
                          "regenerate the file with surrogate")
     return value
+
+
+def check_prefix(prefix, what: str = "prefix") -> str:
+    """A C/DCM symbol prefix: a letter, then at most 40 letters, digits or underscores."""
+    if not isinstance(prefix, str) or not SYMBOL_PREFIX.match(prefix):
+        raise InputError(f"{what} must start with a letter and hold at most 41 letters, "
+                         f"digits or underscores, got {prefix!r}")
+    return prefix
 
 
 def finite_number(value, what: str, lo: float | None = None, hi: float | None = None,

@@ -9,7 +9,7 @@ Examples
 """
 
 from surrogate.doe.dataset import read_dataset, sidecar_path, write_dataset
-from surrogate.doe.design_io import design_from_csv, design_from_toml, load_design
+from surrogate.doe.design_io import design_files, design_from_csv, design_from_toml, load_design
 from surrogate.doe.designs import (
     FACTOR_RULES,
     FACTORS,
@@ -51,6 +51,7 @@ __all__ = [
     "sobol",
     "points_design",
     "load_design",
+    "design_files",
     "design_from_toml",
     "design_from_csv",
     "trial_key",

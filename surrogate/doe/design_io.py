@@ -37,6 +37,7 @@ from pathlib import Path
 from surrogate.doe.designs import (
     DESIGN_FACTORS,
     HOLD,
+    MAX_TRIALS,
     NAMED_DESIGNS,
     Design,
     _closest,
@@ -49,7 +50,7 @@ from surrogate.errors import InputError
 from surrogate.sim.columns import DATASET_COLUMNS
 from surrogate.sim.config import SimConfig, load_sim_config
 
-__all__ = ["load_design", "design_from_csv", "design_from_toml"]
+__all__ = ["load_design", "design_from_csv", "design_from_toml", "design_files"]
 
 METHODS = ("factorial", "lhs", "sobol", "points")
 
@@ -111,6 +112,36 @@ def load_design(source: str | Path, *, config: SimConfig | None = None) -> Desig
     if suffix == ".csv":
         return design_from_csv(path, config=config)
     return design_from_toml(path, config=config)
+
+
+def design_files(source: str | Path) -> list[Path]:
+    """Every file a design reads: the design file, its points CSV, its simulator config.
+
+    A named design reads none. Used to key a DoE on the contents of all of them.
+
+    Examples
+    --------
+    >>> design_files("paper")
+    []
+    """
+    text = str(source)
+    if text in NAMED_DESIGNS:
+        return []
+    path = Path(text)
+    files = [path]
+    if path.suffix.lower() != ".toml" or not path.is_file():
+        return files
+    try:
+        data, _ = _read_toml(path)
+    except InputError:
+        return files
+    table = data.get("design")
+    if isinstance(table, dict):
+        for key in ("points", "simulator_config"):
+            ref = table.get(key)
+            if isinstance(ref, str):
+                files.append(path.parent / ref)
+    return files
 
 
 def _read_toml(path: Path) -> tuple[dict, bytes]:
@@ -259,6 +290,10 @@ def design_from_csv(path: str | Path, *, config: SimConfig | None = None,
         with path.open(newline="") as fh:
             reader = csv.DictReader(fh)
             header = reader.fieldnames or []
+            dup = [c for i, c in enumerate(header) if c in header[:i]]
+            if dup:
+                raise InputError(f"{path}: column {dup[0]!r} appears twice in the header; "
+                                 "keep one")
             for col in header:
                 if col not in DESIGN_FACTORS and col not in ignored:
                     raise InputError(
@@ -267,6 +302,13 @@ def design_from_csv(path: str | Path, *, config: SimConfig | None = None,
                     )
             rows = []
             for i, rec in enumerate(reader, start=2):
+                if None in rec or None in rec.values():
+                    n = len(header) + len(rec.get(None) or ()) - sum(
+                        v is None for v in rec.values())
+                    raise InputError(f"{path}: line {i} has {n} cells but the header has "
+                                     f"{len(header)}; give one cell per column")
+                if len(rows) >= MAX_TRIALS:
+                    raise InputError(f"{path}: more than {MAX_TRIALS} points; split the file")
                 point = {}
                 for col in header:
                     if col in ignored:

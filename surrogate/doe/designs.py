@@ -36,6 +36,9 @@ from surrogate.errors import InputError
 from surrogate.sim import CAV_MAX_NS_MM, HO_MAX_M, VC_MAX_M_S
 from surrogate.sim.config import SimConfig
 
+#: Largest number of trials a design may hold.
+MAX_TRIALS = 1_000_000
+
 __all__ = [
     "FACTORS",
     "FACTOR_RULES",
@@ -458,6 +461,12 @@ def full_factorial(
                 f"factors.{fname} is a range; a full factorial needs levels for every "
                 f"factor (or use method 'lhs' or 'sobol')"
             )
+    n = math.prod(len(resolved[f].values) for f in FACTORS)
+    if n > MAX_TRIALS:
+        raise InputError(
+            f"a full factorial of these levels has {n} trials, more than the {MAX_TRIALS} a "
+            "design may hold; use fewer levels or method 'lhs' or 'sobol'"
+        )
     combos = itertools.product(*(resolved[f].values for f in FACTORS))
     points = tuple(_point(dict(zip(FACTORS, c, strict=True))) for c in combos)
     spec = {"method": "factorial", "factors": _spec_of(factors)}
@@ -517,9 +526,9 @@ def _unit_sample(kind: str, n: int, d: int, seed: int, **options):
 
 
 def _check_n_seed(n, seed, method: str) -> tuple[int, int]:
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1_000_000:
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_TRIALS:
         raise InputError(
-            f"design.n of a {method} design must be an integer in [1, 1000000], got {n!r}"
+            f"design.n of a {method} design must be an integer in [1, {MAX_TRIALS}], got {n!r}"
         )
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InputError(

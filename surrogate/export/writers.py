@@ -11,14 +11,13 @@ whitelisted identifier (:func:`surrogate.checks.safe_text`).
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import numpy as np
 
 from surrogate import __version__
 from surrogate._atomic import write_set
-from surrogate.checks import check_table, finite_number, safe_text
+from surrogate.checks import SYMBOL_PREFIX, check_table, finite_number, safe_text
 from surrogate.errors import InputError
 from surrogate.export.interp import quantise
 
@@ -27,7 +26,7 @@ __all__ = ["FORMATS", "write_csv", "write_json", "write_c", "write_dcm", "export
 
 FORMATS = ("csv", "json", "c", "dcm")
 JSON_SCHEMA_VERSION = 1
-_PREFIX = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,40}$")
+_PREFIX = SYMBOL_PREFIX
 
 
 def fallbacks(table) -> tuple[float, float]:

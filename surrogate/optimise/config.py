@@ -35,6 +35,8 @@ __all__ = [
 
 OBJECTIVES = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s")
 METHODS = ("weighted_sum", "asf", "knee", "lexicographic", "epsilon")
+#: Most breakpoints of one table axis.
+MAX_BREAKPOINTS = 1000
 
 
 def _default_vc():
@@ -48,6 +50,9 @@ def _default_ho_pct():
 def check_breakpoints(values, name: str) -> np.ndarray:
     """Return ``values`` as an array; raise unless finite and strictly increasing."""
     a = np.asarray(values, dtype=float)
+    if a.ndim == 1 and a.size > MAX_BREAKPOINTS:
+        raise InputError(f"{name} has {a.size} breakpoints, more than the {MAX_BREAKPOINTS} a "
+                         "table may have on one axis; use fewer")
     if a.ndim != 1 or a.size < 2:
         got = ", ".join(f"{x:g}" for x in np.ravel(a))
         raise InputError(f"{name} must list at least 2 breakpoints, got [{got}]; "

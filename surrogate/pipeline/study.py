@@ -162,4 +162,35 @@ def load_study(path: str | Path) -> Study:
             raise InputError(f"{p}: doe.{key} = {ref!r} is neither a named design "
                              f"({', '.join(sorted(_named_designs()))}) nor an existing file "
                              f"(paths are relative to the study file)")
+    _check_whole(study, p)
     return study
+
+
+def _check_whole(study: Study, p: Path) -> None:
+    """The rules that span keys or need another loader: all checked before any stage."""
+    from surrogate.checks import check_prefix
+    from surrogate.doe import load_design
+    from surrogate.sim.config import SimConfig
+
+    if not study.study.run_dir.strip():
+        raise InputError(f"{p}: study.run_dir must name a directory, got ''; set it, e.g. "
+                         "run_dir = \"runs/study\"")
+    if not study.export.formats:
+        raise InputError(f"{p}: export.formats is empty; list at least one of csv, json, c, "
+                         "dcm")
+    dup = [f for i, f in enumerate(study.export.formats) if f in study.export.formats[:i]]
+    if dup:
+        raise InputError(f"{p}: export.formats lists {dup[0]!r} twice; list each once")
+    check_prefix(study.export.prefix, f"{p}: export.prefix")
+    if not study.report.trial_cav_ns_mm:
+        raise InputError(f"{p}: report.trial_cav_ns_mm is empty; list at least one c_AV in "
+                         "Ns/mm, e.g. [0.4, 6.4]")
+    config = SimConfig.from_dict(study.simulator) if study.simulator else None
+    for key in ("design", "heldout"):
+        ref = getattr(study.doe, key)
+        if not ref:
+            continue
+        try:  # the whole design (and its points and simulator config), not only its name
+            load_design(study.resolve(ref), config=config)
+        except InputError as exc:
+            raise InputError(f"{p}: doe.{key}: {exc}") from None

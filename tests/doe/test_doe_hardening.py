@@ -222,3 +222,38 @@ def test_write_dataset_error_names_the_dataset_not_a_temporary(tmp_path, monkeyp
     with pytest.raises(InputError, match=r"cannot write '.*d\.csv': the disk is full"):
         write_dataset(tmp_path / "d.csv", _rows(1), {})
     assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------------- CSV designs --
+
+@pytest.mark.parametrize("text, message", [
+    ("ho_m,vc_m_s,vc_m_s,cav_ns_mm\n0.02,3,6,0.4\n", "'vc_m_s' appears twice"),
+    ("ho_m,vc_m_s,cav_ns_mm\n0.02,3,0.4,9\n", "line 2 has 4 cells but the header has 3"),
+    ("ho_m,vc_m_s,cav_ns_mm\n0.02,3,0.4\n0.02,3\n", "line 3 has 2 cells but the header has 3"),
+], ids=["duplicate-column", "extra-cell", "missing-cell"])
+def test_csv_design_with_a_malformed_row_is_refused(tmp_path, text, message):
+    from surrogate.doe import load_design
+
+    path = tmp_path / "p.csv"
+    path.write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_design(path)
+
+
+def test_huge_factorial_is_refused_before_it_is_built(tmp_path):
+    from surrogate.doe import full_factorial
+
+    levels = {"ho_m": [0.01 + 1e-5 * i for i in range(100)],
+              "vc_m_s": [3 + 0.001 * i for i in range(1000)],
+              "cav_ns_mm": [0.4 + 0.0001 * i for i in range(100)]}
+    with pytest.raises(InputError, match="10000000 trials, more than the 1000000"):
+        full_factorial(levels)
+
+
+def test_design_files_follow_points_and_simulator_config(tmp_path):
+    from surrogate.doe import design_files
+
+    d = tmp_path / "d.toml"
+    d.write_text('[design]\nmethod = "points"\npoints = "p.csv"\nsimulator_config = "s.toml"\n')
+    assert design_files(d) == [d, tmp_path / "p.csv", tmp_path / "s.toml"]
+    assert design_files(tmp_path / "p.csv") == [tmp_path / "p.csv"]

@@ -157,3 +157,8 @@ def test_export_folder_is_written_as_one_set(table_csv, tmp_path, capsys, monkey
     assert ".tmp" not in err
     after = {p.name: p.read_bytes() for p in out.iterdir()}
     assert after == before
+
+
+def test_a_grid_with_too_many_breakpoints_is_refused_before_any_work():
+    with pytest.raises(InputError, match="45001 breakpoints, more than the 1000"):
+        GridConfig(vc_m_s=tuple(3.0 + 1e-4 * i for i in range(45001)))
