@@ -45,7 +45,8 @@ def _write_tmp(path: Path, data: str | bytes) -> str:
     if not parent.is_dir():
         raise InputError(f"cannot write {str(path)!r}: directory {str(parent)!r} does not "
                          "exist; create it first")
-    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=TMP_SUFFIX)
+    # a long (but legal) name must not make the temporary name too long
+    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name[:100]}.", suffix=TMP_SUFFIX)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data.encode("utf-8") if isinstance(data, str) else data)

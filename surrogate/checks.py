@@ -31,6 +31,7 @@ from surrogate.errors import InputError
 __all__ = [
     "SYMBOL_PREFIX",
     "check_prefix",
+    "check_seed",
     "safe_text",
     "finite_number",
     "check_breakpoint_axis",
@@ -54,10 +55,10 @@ def safe_text(value, what: str) -> str:
     --------
     >>> safe_text("weighted_sum", "method")
     'weighted_sum'
-    >>> safe_text("*/ #error x /*", "method")
+    >>> safe_text("*/ #error x /*", "method")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    surrogate.errors.InputError: method must be 1-80 letters, digits or '_.:+-', got '*/ #error x /*'; regenerate the file with surrogate
+    surrogate.errors.InputError: method must be 1-80 letters, ..., got '*/ #error x /*'; ...
     """
     if not isinstance(value, str) or not _SAFE.match(value):
         shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
@@ -72,6 +73,15 @@ def check_prefix(prefix, what: str = "prefix") -> str:
         raise InputError(f"{what} must start with a letter and hold at most 41 letters, "
                          f"digits or underscores, got {prefix!r}")
     return prefix
+
+
+def check_seed(seed, what: str = "seed") -> int:
+    """``seed`` if it is an integer in [0, 2**32 - 1], else a one-line InputError."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) \
+            or not 0 <= seed < 2**32:
+        raise InputError(f"{what} must be an integer in [0, 4294967295], got {seed!r}; use a "
+                         "non-negative seed")
+    return int(seed)
 
 
 def finite_number(value, what: str, lo: float | None = None, hi: float | None = None,

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from surrogate.checks import check_seed, check_table
 from surrogate.errors import InputError
 from surrogate.export import lookup
 from surrogate.export.writers import fallbacks
@@ -126,6 +127,8 @@ def verify_table(table, n: int = 20, seed: int = 0, sim_config=None, fits=None,
         ``simulate(trial: dict, config) -> dict``; default
         :func:`surrogate.sim.simulate_row`.
     """
+    check_seed(seed)
+    check_table(table)
     if simulate is None:
         from surrogate.sim import simulate_row as simulate
     if sim_config is None:

@@ -100,6 +100,32 @@ def _join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+#: Options and arguments that name a file or directory (an empty one would mean '.').
+_PATH_OPTIONS = ("out", "store", "config", "figures", "sim_config", "fits", "plot", "frames",
+                 "table", "data", "heldout", "design", "study")
+
+
+def _check_path_options(args) -> None:
+    from surrogate._paths import check_path_text
+
+    for name in _PATH_OPTIONS:
+        value = getattr(args, name, None)
+        if isinstance(value, str):
+            option = name.upper() if name in ("table", "data", "heldout", "design", "study") \
+                else "--" + name.replace("_", "-")
+            check_path_text(value, option)
+
+
+def _silence_stdout() -> None:
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``surrogate`` console script."""
     import logging
@@ -108,10 +134,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser(lazy=True)
     args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     try:
+        _check_path_options(args)
         return int(args._run(args) or 0)
     except InputError as exc:
         sys.stderr.write(f"surrogate: error: {exc}\n")
         return 2
+    except BrokenPipeError:  # the reader went away (`... | head -1`): not an error of ours
+        _silence_stdout()
+        return 141
     except OSError as exc:  # an output or input path the system refuses
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         reason = exc.strerror or str(exc)

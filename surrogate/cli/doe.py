@@ -72,12 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from surrogate.stages import DoeOptions, doe_command, plan_doe, run_doe
 
-    if args.dry_run:
-        print(plan_doe(args.design, args.out, config=args.config, store=args.store))
-        return 0
     options = DoeOptions(jobs=args.jobs, scheduler=args.scheduler,
                          trial_function=args.trial_function, retry_failed=args.retry_failed,
                          progress=False if args.quiet else None)
+    if args.dry_run:  # the checks of the real run, nothing written
+        print(plan_doe(args.design, args.out, options, config=args.config, store=args.store))
+        return 0
     result = run_doe(args.design, args.out, options, config=args.config, store=args.store,
                      command=doe_command(args.design, args.out, options, config=args.config,
                                          store=args.store))

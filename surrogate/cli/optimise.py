@@ -99,6 +99,8 @@ def build_config(args):
     g = {}
     if args.vc:
         g["vc_m_s"] = _range_or_list(args.vc, "--vc")
+    if args.ho_pct_wr and args.ho_m:
+        raise InputError("give the hO breakpoints either as --ho-pct-wr or as --ho-m, not both")
     if args.ho_pct_wr:
         g["ho_pct_wr"] = _range_or_list(args.ho_pct_wr, "--ho-pct-wr")
         g["ho_m"] = ()

@@ -78,6 +78,9 @@ def _check_outputs(args) -> None:
         if plot.suffix.lower() not in _PLOT_SUFFIXES:
             raise InputError(f"--plot must end in {', '.join(_PLOT_SUFFIXES)}, got "
                              f"{args.plot!r}; pass e.g. trial.png")
+        if plot.is_dir():
+            raise InputError(f"--plot {args.plot!r} is a directory; name an image file such "
+                             "as trial.png")
         _check_dir(plot.parent, "--plot")
     if args.frames:
         _check_dir(Path(args.frames), "--frames")

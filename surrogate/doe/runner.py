@@ -33,6 +33,12 @@ from importlib import metadata
 from pathlib import Path
 
 from surrogate import __version__
+from surrogate._paths import (
+    check_creatable_dir,
+    check_name_length,
+    refuse_overwrite,
+    same_file,
+)
 from surrogate.doe.dataset import sidecar_path, write_dataset
 from surrogate.doe.designs import Design
 from surrogate.doe.keys import canonical_trial, trial_keys
@@ -47,6 +53,8 @@ __all__ = [
     "run_campaign",
     "resolve_trial_function",
     "store_path",
+    "check_campaign",
+    "check_output",
 ]
 
 log = logging.getLogger(__name__)
@@ -141,24 +149,126 @@ def _execute(fn: Callable, trial: dict, config: SimConfig) -> tuple[dict, float,
     return row, time.perf_counter() - start, f"{socket.gethostname()}:{os.getpid()}"
 
 
-def check_output(out: Path) -> None:
-    """Fail now, not after the campaign, if ``out`` cannot be written."""
-    if out.suffix.lower() != ".csv":
+def check_output(out: Path, *, create: bool = True) -> None:
+    """Fail now, not after the campaign, if ``out`` cannot be written.
+
+    With ``create`` false (a dry run) nothing is created: the nearest existing
+    folder of ``out`` must be writable.
+    """
+    out = Path(out)
+    if not str(out).strip() or out.suffix.lower() != ".csv":
         raise InputError(f"--out must name a .csv file, got {str(out)!r}")
     if out.is_dir():
         raise InputError(f"--out {str(out)!r} is a directory; name a .csv file")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out.parent):
-            pass
-    except OSError as exc:
-        raise InputError(
-            f"--out {str(out)!r} is not writable ({exc.strerror or exc}); "
-            f"choose a writable location"
-        ) from None
+    for p in (out, sidecar_path(out), store_path(out)):
+        check_name_length(p, "--out")
+    if not create:
+        try:
+            check_creatable_dir(out.parent, "folder")
+        except InputError as exc:
+            raise InputError(f"--out {str(out)!r} is not writable ({exc})") from None
+    else:
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=out.parent):
+                pass
+        except OSError as exc:
+            raise InputError(
+                f"--out {str(out)!r} is not writable ({exc.strerror or exc}); "
+                f"choose a writable location"
+            ) from None
     for path in (out, sidecar_path(out)):
         if path.exists() and not os.access(path, os.W_OK):
             raise InputError(f"--out: {str(path)!r} is read-only; choose another location")
+
+
+def check_scheduler(scheduler: str | None) -> None:
+    """A scheduler must be an address ``scheme://host:port`` or an existing scheduler file."""
+    if scheduler is None:
+        return
+    if not isinstance(scheduler, str) or not (
+            "://" in scheduler or Path(scheduler).is_file()):
+        raise InputError(
+            f"--scheduler must be an address like tcp://127.0.0.1:8786 or an existing "
+            f"scheduler file, got {scheduler!r}"
+        )
+
+
+def check_store(store_file: Path) -> None:
+    """An existing trial store must be a sound, writable store (checked read-only)."""
+    store_file = Path(store_file)
+    if not store_file.exists():
+        return
+    if store_file.is_dir():
+        raise InputError(f"--store {str(store_file)!r} is a directory; name a file")
+    if not os.access(store_file, os.R_OK | os.W_OK):
+        raise InputError(f"trial store {str(store_file)!r} is read-only; make it writable or "
+                         "pass another --store")
+    import sqlite3
+
+    try:
+        db = sqlite3.connect(f"file:{store_file.resolve()}?mode=ro", uri=True)
+        try:
+            tables = {r[0] for r in db.execute(
+                "SELECT name FROM sqlite_master WHERE type='table'")}
+            verdict = db.execute("PRAGMA quick_check").fetchone()[0]
+            if "trials" in tables:
+                for key, row in db.execute("SELECT key, row FROM trials"):
+                    try:
+                        ok = isinstance(json.loads(row), dict)
+                    except (TypeError, ValueError):
+                        ok = False
+                    if not ok:
+                        raise InputError(
+                            f"trial store {str(store_file)!r}: the stored row of trial "
+                            f"{str(key)[:16]} is not a JSON object; delete the store or "
+                            "pass another --store")
+        finally:
+            db.close()
+    except sqlite3.DatabaseError as exc:
+        raise InputError(f"trial store {str(store_file)!r} is damaged ({exc}); delete it or "
+                         "pass another --store") from None
+    if tables and "trials" not in tables:
+        raise InputError(f"{store_file} is not a trial store; pass another --store")
+    if verdict != "ok":
+        raise InputError(f"trial store {str(store_file)!r} is damaged ({verdict}); delete it "
+                         "or pass another --store")
+
+
+def check_campaign(design: Design, out: str | Path, *, jobs: int | None = None,
+                   scheduler: str | None = None, store: str | Path | None = None,
+                   trial_function: str | Callable = DEFAULT_TRIAL_FUNCTION,
+                   inputs=(), create: bool = True) -> tuple[int, Callable, str, Path]:
+    """Every check of :func:`run_campaign`, made before anything is written.
+
+    ``inputs`` are the files the design was read from: no output may be one of
+    them. With ``create`` false nothing at all is created (a dry run).
+
+    Returns
+    -------
+    (jobs, function, function id, store path)
+    """
+    if not isinstance(design, Design):
+        raise InputError(f"design must be a Design, got {type(design).__name__}")
+    design.check()
+    out = Path(out)
+    check_output(out, create=False)
+    n_jobs = _check_jobs(jobs, scheduler)
+    fn, fn_id = resolve_trial_function(trial_function)
+    store_file = Path(store) if store is not None else store_path(out)
+    if not str(store_file).strip():
+        raise InputError("--store is empty; give a file name")
+    outputs = {"--out": out, "--out sidecar": sidecar_path(out), "--store": store_file}
+    refuse_overwrite(outputs, {f"design file {str(p)!r}": p for p in inputs})
+    if same_file(store_file, out) or same_file(store_file, sidecar_path(out)):
+        raise InputError(f"--store {str(store_file)!r} must differ from the dataset files")
+    check_scheduler(scheduler)
+    if scheduler:
+        _probe_scheduler(scheduler)
+    check_store(store_file)
+    if create:
+        check_output(out)
+    return n_jobs, fn, fn_id, store_file
 
 
 def _package_versions(dask: bool) -> dict:
@@ -460,25 +570,19 @@ def run_campaign(
     """
     started = time.perf_counter()
     started_utc = _utc_now()
-    if not isinstance(design, Design):
-        raise InputError(f"design must be a Design, got {type(design).__name__}")
-    design.check()
     out = Path(out)
-    check_output(out)
-    n_jobs = _check_jobs(jobs, scheduler)
-    fn, fn_id = resolve_trial_function(trial_function)
+    spec = design.spec if isinstance(design, Design) else {}
+    inputs = [p for p in (spec.get("file"), spec.get("source")) if p]
+    n_jobs, fn, fn_id, store_file = check_campaign(
+        design, out, jobs=jobs, scheduler=scheduler, store=store,
+        trial_function=trial_function, inputs=inputs)
     config = design.config
     trials = design.trials()
     keys = trial_keys(trials, config, __version__, fn_id)
     unique = dict(zip(keys, trials, strict=True))
-    store_file = Path(store) if store is not None else store_path(out)
-    if store_file.resolve() in (out.resolve(), sidecar_path(out).resolve()):
-        raise InputError(f"--store {str(store_file)!r} must differ from the dataset files")
     backend = (f"dask ({scheduler})" if scheduler
                else f"local ({n_jobs} worker{'s' if n_jobs > 1 else ''})")
 
-    if scheduler:  # before the store exists: an unreachable cluster leaves no file behind
-        _probe_scheduler(scheduler)
     with TrialStore(store_file) as db:
         stored = db.statuses(unique)
         if retry_failed:

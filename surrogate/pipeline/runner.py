@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from surrogate import __version__
+from surrogate._atomic import is_temporary
 from surrogate.errors import InputError
 from surrogate.pipeline.study import Study
 
@@ -129,12 +130,16 @@ def _named_designs():
 
 
 def _doe_inputs(ctx):
+    from surrogate.doe import design_files
+
     s = ctx.study
     files = {"config/simulator.toml": ctx.path("config", "simulator.toml")}
     for key in ("design", "heldout"):
         ref = getattr(s.doe, key)
         if ref and ref not in _named_designs() and Path(s.resolve(ref)).is_file():
-            files[f"doe.{key}"] = Path(s.resolve(ref))
+            # the design file and what it reads: its points CSV, its simulator config
+            for i, f in enumerate(design_files(s.resolve(ref))):
+                files[f"doe.{key}" + (f".{i}" if i else "")] = f
     return files
 
 
@@ -262,7 +267,7 @@ def _content_key(paths, run_dir) -> dict:
         if p.is_dir():
             for f in sorted(p.rglob("*")):
                 if f.is_file() and f.suffix != ".sqlite" and not f.name.endswith(
-                        (".sqlite-wal", ".sqlite-shm")):
+                        (".sqlite-wal", ".sqlite-shm")) and not is_temporary(f):
                     out[_relative(f, run_dir)] = sha256_file(f)
         elif p.is_file():
             out[_relative(p, run_dir)] = sha256_file(p)
@@ -300,13 +305,16 @@ def _write_configs(ctx: Context) -> None:
     """The resolved configs of the study, written beside the results."""
     import tomli_w
 
+    from surrogate.doe import load_design
     from surrogate.optimise.config import OptimiseConfig
     from surrogate.sim.config import SimConfig
 
     s = ctx.study
     cfg_dir = ctx.path("config")
     cfg_dir.mkdir(parents=True, exist_ok=True)
-    sim = SimConfig.from_dict(s.simulator).to_dict()
+    # the vehicle the DoE simulates: the study's [simulator], or the design's own config
+    study_sim = SimConfig.from_dict(s.simulator) if s.simulator else None
+    sim = load_design(s.resolve(s.doe.design), config=study_sim).config.to_dict()
     opt = OptimiseConfig.from_dict(s.optimise).to_dict()
     from surrogate._typedconfig import to_dict
 
@@ -332,6 +340,28 @@ def _tomlable(obj):
     return obj
 
 
+def _check_before_writing(ctx: Context, only: str | None) -> None:
+    """Runtime options and, for --only, the stage's inputs: checked before any file exists."""
+    from surrogate.doe.runner import check_scheduler
+
+    jobs = ctx.jobs
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise InputError(f"--jobs must be a positive integer, got {jobs!r}; omit it to use "
+                         "every core")
+    if jobs is not None and ctx.scheduler:
+        raise InputError("--jobs is for the local pool; with --scheduler the cluster's "
+                         "workers run the trials, so drop --jobs")
+    check_scheduler(ctx.scheduler)
+    if only is not None:
+        stage = STAGES[STAGE_NAMES.index(only)]
+        config = ctx.path("config")
+        missing = [p for p in stage.inputs(ctx).values()
+                   if Path(p).parent != config and not Path(p).exists()]
+        if missing:
+            raise InputError(f"stage {only} needs {missing[0]}, which does not exist; run the "
+                             "earlier stages first (without --only)")
+
+
 def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None = None,
                  force: bool = False, only: str | None = None,
                  quiet: bool = False) -> PipelineResult:
@@ -351,6 +381,7 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
         raise InputError(f"--only must be one of {', '.join(STAGE_NAMES)}, got {only!r}")
     ctx = Context(study=study, run_dir=study.run_dir, jobs=jobs, scheduler=scheduler,
                   quiet=quiet)
+    _check_before_writing(ctx, only)
     ctx.run_dir.mkdir(parents=True, exist_ok=True)
     _write_configs(ctx)
     manifest_path = ctx.path("manifest.json")
@@ -358,8 +389,12 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
     if manifest_path.is_file():
         try:
             manifest = json.loads(manifest_path.read_text())
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, UnicodeDecodeError):
             log.warning("manifest %s is unreadable; every stage reruns", manifest_path)
+        if not (isinstance(manifest, dict) and isinstance(manifest.get("stages"), dict)
+                and all(isinstance(v, dict) for v in manifest["stages"].values())):
+            log.warning("manifest %s is not a manifest; every stage reruns", manifest_path)
+            manifest = {"stages": {}}
     records = []
     for stage in STAGES:
         if only is not None and stage.name != only:

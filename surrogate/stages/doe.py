@@ -59,7 +59,8 @@ def _sim_config(config):
     return load_sim_config(config)
 
 
-def plan_doe(design, out, *, config=None, store=None) -> str:
+def plan_doe(design, out, options: DoeOptions | None = None, *, config=None,
+             store=None) -> str:
     """What :func:`run_doe` would do, checked but not run: the design and the files.
 
     Parameters are those of :func:`run_doe`.
@@ -69,12 +70,15 @@ def plan_doe(design, out, *, config=None, store=None) -> str:
     str
         Two lines: the design's description and the files it would write.
     """
-    from surrogate.doe import sidecar_path, store_path
-    from surrogate.doe.runner import check_output
+    from surrogate.doe import design_files, sidecar_path
+    from surrogate.doe.runner import check_campaign
 
+    opts = options or DoeOptions()
     d = _design(design, config)
-    check_output(Path(out))
-    where = store or store_path(out)
+    inputs = [] if not isinstance(design, (str, Path)) else design_files(design)
+    _, _, _, where = check_campaign(  # every check of the real run, and nothing written
+        d, Path(out), jobs=opts.jobs, scheduler=opts.scheduler, store=store,
+        trial_function=opts.trial_function, inputs=inputs, create=False)
     return f"{d.describe()}\nwould write {out} and {sidecar_path(out)}, store {where}"
 
 

@@ -47,6 +47,10 @@ def _frame(data):
     return data
 
 
+def _path(x):
+    return x if isinstance(x, (str, Path)) else None
+
+
 def _fitset(fits):
     if isinstance(fits, (str, Path)):
         from surrogate.surfaces.fitset import FitSet
@@ -87,9 +91,11 @@ def validate_fits(fits, heldout, *, out=None):
     counts : dict
         ``n_rows``, ``n_failed`` and ``n_outside`` (beyond the fitted heights).
     """
+    from surrogate._paths import refuse_overwrite
     from surrogate.surfaces.io import atomic_write_text
     from surrogate.surfaces.validation import validate_heldout
 
+    refuse_overwrite({"--out": out}, {"FITS": _path(fits), "HELDOUT": _path(heldout)})
     table, counts = validate_heldout(_fitset(fits), _frame(heldout))
     if out is not None:
         atomic_write_text(Path(out), table.to_csv(index=False, float_format="%.10g"))
@@ -110,8 +116,8 @@ def fit_dataset(data, options: FitOptions | None = None, *, out=None, figures=No
         Write the fits there as portable JSON (FITS.json).
     figures : str or Path, optional
         Write the surface, parity and residual figures (PNG) into this
-        directory; it is created before the fit, so that an unusable directory
-        fails before anything is written.
+        directory; it is checked before the fit and created after it, so that
+        an error leaves no directory behind.
     heldout : pandas.DataFrame, str or Path, optional
         Held-out trials to validate the fits on (:func:`validate_fits`).
     validation_out : str or Path, optional
@@ -122,23 +128,33 @@ def fit_dataset(data, options: FitOptions | None = None, *, out=None, figures=No
     -------
     FitSet
     """
+    from surrogate._paths import check_creatable_dir, check_name_length, refuse_overwrite
+    from surrogate.errors import InputError
     from surrogate.surfaces.fitset import FitSet
 
     opts = options or FitOptions()
-    if figures is not None:
-        Path(figures).mkdir(parents=True, exist_ok=True)
+    refuse_overwrite({"--out": out, "--figures": figures, "validation": validation_out},
+                     {"DATA": _path(data), "HELDOUT": _path(heldout)})
+    if out is not None:
+        check_name_length(out, "--out")
+        if not Path(out).parent.is_dir():
+            raise InputError(f"--out directory {str(Path(out).parent)!r} does not exist; "
+                             "create it first")
+    if figures is not None:  # checked now, created only once the fit has succeeded
+        check_creatable_dir(figures, "--figures")
     df = _frame(data)
     fs = FitSet.fit_dataset(
         df, seed=opts.seed, cv_folds=opts.cv_folds, models=dict(opts.models),
         normalize=opts.normalize, robust=opts.robust, nonnegative=opts.nonnegative,
         select=opts.select, gp=opts.gp,
     )
-    if out is not None:
-        fs.to_json(out)
-    if figures is not None:
+    if figures is not None:  # figures first: no FITS.json without its figures
         from surrogate.surfaces.plots import write_figures
 
+        Path(figures).mkdir(parents=True, exist_ok=True)
         write_figures(fs, df, figures)
+    if out is not None:
+        fs.to_json(out)
     if heldout is not None:
         if validation_out is None and out is not None:
             validation_out = validation_path(out)

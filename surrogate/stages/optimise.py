@@ -58,10 +58,16 @@ def optimise_fits(fits, config=None, *, out=None, figures=None):
     >>> optimise_fits(demo_fits(), cfg).grid("cav_ns_mm").shape
     (2, 2)
     """
+    from surrogate._paths import check_creatable_dir, check_name_length, refuse_overwrite
     from surrogate.optimise import OptimiseConfig, load_fits, optimise_table
 
     if out is not None:
         check_out(out)
+        refuse_overwrite(dict(zip(("--out", "--out metadata"), table_paths(out), strict=True)),
+                         {"FITS.json": fits if isinstance(fits, (str, Path)) else None})
+        check_name_length(table_paths(out)[1], "--out")
+    if figures is not None:
+        check_creatable_dir(figures, "--figures")
     cfg = config or OptimiseConfig()
     surrogates = load_fits(fits) if isinstance(fits, (str, Path)) else fits
     table = optimise_table(surrogates, cfg)

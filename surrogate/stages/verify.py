@@ -59,9 +59,22 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
     -------
     VerifyReport
     """
+    from surrogate._paths import refuse_overwrite
+    from surrogate.checks import check_seed
+
     opts = options or VerifyOptions()
     if opts.points < 1:
         raise InputError(f"--points must be at least 1, got {opts.points}")
+    check_seed(opts.seed, "--seed")
+    if out is not None:
+        if Path(out).suffix.lower() != ".csv":
+            raise InputError(f"--out must name a .csv file, got {str(out)!r}")
+        tpath = table if isinstance(table, (str, Path)) else None
+        refuse_overwrite(
+            dict(zip(("--out", "--out summary"), verify_paths(out), strict=True)),
+            {"TABLE": tpath, "table metadata": tpath and Path(tpath).with_suffix(".meta.json"),
+             "--fits": fits if isinstance(fits, (str, Path)) else None,
+             "--sim-config": sim_config if isinstance(sim_config, (str, Path)) else None})
     from surrogate.optimise import load_fits, read_table
     from surrogate.sim.config import load_sim_config
     from surrogate.verify import verify_table
@@ -76,9 +89,9 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
         raise InputError(f"--out directory {str(Path(out).parent)!r} does not exist")
     report = verify_table(table, opts.points, opts.seed, sim_config, fits, simulate=simulate)
     if out is not None:
-        from surrogate.optimise.fits import _atomic_write_text
+        from surrogate._atomic import write_set
 
         points, summary = verify_paths(out)
-        _atomic_write_text(points, report.points.to_csv(index=False, float_format="%.10g"))
-        _atomic_write_text(summary, json.dumps(report.summary, indent=1))
+        write_set({points: report.points.to_csv(index=False, float_format="%.10g"),
+                   summary: json.dumps(report.summary, indent=1)})  # both or neither
     return report

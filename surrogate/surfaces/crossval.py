@@ -17,6 +17,7 @@ import numpy as np
 from sklearn.base import clone
 from sklearn.model_selection import KFold
 
+from surrogate.checks import check_seed
 from surrogate.errors import InputError
 from surrogate.surfaces.estimator import PolynomialSurface
 from surrogate.surfaces.lsq import solve_weighted
@@ -26,15 +27,6 @@ from surrogate.surfaces.terms import design_matrix, resolve_terms
 __all__ = ["check_folds", "check_seed", "kfold_splits", "kfold_rmse", "loo_rmse_bruteforce"]
 
 logger = logging.getLogger(__name__)
-
-
-def check_seed(seed) -> int:
-    """``seed`` if it is an integer in [0, 2**32 - 1], else a one-line InputError."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) \
-            or not 0 <= seed < 2**32:
-        raise InputError(f"seed must be an integer in [0, 4294967295], got {seed!r}; use a "
-                         "non-negative seed")
-    return int(seed)
 
 
 def check_folds(folds) -> int:

@@ -59,6 +59,17 @@ def test_rerun_with_nothing_changed_does_nothing(quick):
     assert "nothing to do" in out
 
 
+def test_a_temporary_left_by_a_killed_export_is_not_an_output(quick):
+    root, study, _ = quick
+    stray = root / "runs" / "quick" / "export" / ".crossing_table.h.k1ll3d.tmp"
+    stray.write_text("half a header")
+    again, _ = _run(study, root)
+    assert set(again.values()) == {"skipped"}
+    manifest = json.loads((root / "runs" / "quick" / "manifest.json").read_text())
+    assert not any(".tmp" in k for k in manifest["stages"]["export"]["outputs"])
+    stray.unlink()
+
+
 def test_weight_change_reruns_optimise_and_later_only(quick):
     root, study, _ = quick
     text = study.read_text()
