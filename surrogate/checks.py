@@ -137,6 +137,8 @@ def table_limits(meta: Mapping) -> dict:
 
 
 _TOL = 1e-9
+#: Highest power of one variable in a fitted surface.
+MAX_DEGREE = 10
 
 
 def check_table_meta(meta, source: str = "table metadata") -> dict:
@@ -218,8 +220,8 @@ def check_surface_fit(fit, source: str = "fits") -> None:
     if exps.ndim != 2 or exps.shape != (p, len(fit.variables)):
         raise InputError(f"{where}: exponents must be {p} x {len(fit.variables)} (terms x "
                          f"variables), got shape {exps.shape}; {fix}")
-    if np.any(exps < 0):
-        raise InputError(f"{where}: exponents must be non-negative integers; {fix}")
+    if np.any(exps < 0) or np.any(exps > MAX_DEGREE):
+        raise InputError(f"{where}: exponents must be integers in [0, {MAX_DEGREE}]; {fix}")
     for key in ("coefficients", "ci95_low", "ci95_high"):
         a = np.asarray(getattr(fit, key), dtype=float)
         if a.shape != (p,):
@@ -251,11 +253,26 @@ def check_fit_contract(fits, source: str = "fits") -> None:
     if float(fits.dxw_limit_m) <= 0:
         raise InputError(f"{source}: dxw_limit_m must be positive, got {fits.dxw_limit_m}; "
                          f"{fix}")
-    for name, box in dict(fits.design_box).items():
-        box = tuple(box)
-        if len(box) != 2:
+    box = {}
+    for name, b in dict(fits.design_box).items():
+        b = tuple(b)
+        if len(b) != 2:
             raise InputError(f"{source}: design_box.{name} must be [low, high]; {fix}")
-        lo, hi = (finite_number(b, f"{source}: design_box.{name}", fix=fix) for b in box)
+        lo, hi = (finite_number(v, f"{source}: design_box.{name}", fix=fix) for v in b)
         if lo > hi:
             raise InputError(f"{source}: design_box.{name} must be [low, high], got "
                              f"[{lo:g}, {hi:g}]; {fix}")
+        box[name] = (lo, hi)
+    # every surface predicts finite numbers over the design box (its corners and centre)
+    for m in getattr(fits, "metrics", ()):
+        names = tuple(fits.variables(m))
+        if not all(n in box for n in names):
+            continue
+        axes = [np.array([box[n][0], 0.5 * (box[n][0] + box[n][1]), box[n][1]]) for n in names]
+        X = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+        for h in lv:
+            with np.errstate(all="ignore"):
+                y = np.asarray(fits.predict(m, float(h), X), dtype=float)
+            if not np.all(np.isfinite(y)):
+                raise InputError(f"{source}: {m} at ho_m = {h:g} m predicts a non-finite value "
+                                 f"inside the design box; {fix}")

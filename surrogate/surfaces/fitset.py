@@ -430,7 +430,8 @@ class FitSet:
             )
             check_fit_contract(fs)
             return fs
-        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError,
+                MemoryError) as exc:
             if isinstance(exc, InputError):
                 raise
             raise InputError(
