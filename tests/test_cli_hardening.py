@@ -116,7 +116,7 @@ def test_optimise_out_equal_to_its_fits_is_refused(fits_json, tmp_path, capsys):
 # ------------------------------------------------------------- seeds etc --
 
 def test_verify_negative_seed_is_one_line(table_csv, capsys, no_simulation):
-    one_line(capsys, ["verify", table_csv, "--points", "2", "--seed", "-1"], "--seed", "-1")
+    one_line(capsys, ["verify", table_csv, "--points", "2", "--seed", "-1"], "seed", "-1")
 
 
 def test_ho_pct_wr_with_ho_m_is_refused(fits_json, tmp_path, capsys):

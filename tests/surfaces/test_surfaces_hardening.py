@@ -79,7 +79,12 @@ def test_fit_negative_seed_is_one_line(data_csv, tmp_path, capsys, seed):
 
 def test_cv_folds_zero_is_not_told_to_lower_it(data_csv, tmp_path, capsys):
     _fails_in_one_line(capsys, ["fit", str(data_csv), "--out", str(tmp_path / "f.json"),
-                                "--cv-folds", "0"], "at least 2", absent=("lower",))
+                                "--cv-folds", "0"], "cv_folds", "2", absent=("lower",))
+    from surrogate.surfaces.crossval import kfold_splits
+
+    with pytest.raises(InputError, match="at least 2") as exc:
+        kfold_splits(10, 0)
+    assert "lower" not in str(exc.value)
 
 
 def test_a_stray_height_is_named_not_blamed_on_cv_folds(data_csv, tmp_path, capsys):
