@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from surrogate import __version__
+from surrogate._atomic import write_set
 from surrogate.checks import check_table, check_table_meta
 from surrogate.errors import InputError
 from surrogate.optimise import global_ as gl
@@ -33,7 +34,6 @@ from surrogate.optimise.fits import (
     PITCH_TAU,
     TAU,
     VC,
-    _atomic_write_text,
     check_fits,
 )
 from surrogate.optimise.methods import (
@@ -107,8 +107,8 @@ class CrossingTable:
         text = self.csv_text()
         meta = dict(self.meta)
         meta["table_sha256"] = _sha(text)
-        _atomic_write_text(meta_path, json.dumps(meta, indent=1, sort_keys=True))
-        _atomic_write_text(path, text)
+        # the table and its sidecar appear together or not at all
+        write_set({path: text, meta_path: json.dumps(meta, indent=1, sort_keys=True)})
         return path, meta_path
 
 

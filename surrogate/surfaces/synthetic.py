@@ -111,7 +111,7 @@ def synthetic_dataset(
     --------
     >>> df = synthetic_dataset()
     >>> df.shape
-    (125, 25)
+    (125, 31)
     >>> sorted(df.status.unique())
     ['ok']
     """

@@ -162,3 +162,24 @@ def test_export_folder_is_written_as_one_set(table_csv, tmp_path, capsys, monkey
 def test_a_grid_with_too_many_breakpoints_is_refused_before_any_work():
     with pytest.raises(InputError, match="45001 breakpoints, more than the 1000"):
         GridConfig(vc_m_s=tuple(3.0 + 1e-4 * i for i in range(45001)))
+
+
+def test_table_and_its_sidecar_are_written_as_one_set(small_table, tmp_path, monkeypatch):
+    import surrogate._atomic as atomic
+
+    path = tmp_path / "t.csv"
+    small_table.to_csv(path)
+    before = (path.read_bytes(), path.with_suffix(".meta.json").read_bytes())
+    real = atomic._write_tmp
+
+    def full(p, data):
+        if p.name.endswith(".meta.json"):
+            raise OSError(28, "No space left on device")
+        return real(p, data)
+
+    monkeypatch.setattr(atomic, "_write_tmp", full)
+    t2 = read_table(path)
+    t2.frame.loc[0, "cav_ns_mm"] = 0.5
+    with pytest.raises(InputError, match="disk is full"):
+        t2.to_csv(path)
+    assert (path.read_bytes(), path.with_suffix(".meta.json").read_bytes()) == before
