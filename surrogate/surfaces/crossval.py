@@ -17,23 +17,33 @@ import numpy as np
 from sklearn.base import clone
 from sklearn.model_selection import KFold
 
+from surrogate.checks import check_seed
 from surrogate.errors import InputError
 from surrogate.surfaces.estimator import PolynomialSurface
 from surrogate.surfaces.lsq import solve_weighted
 from surrogate.surfaces.stats import pooled_rmse
 from surrogate.surfaces.terms import design_matrix, resolve_terms
 
-__all__ = ["kfold_splits", "kfold_rmse", "loo_rmse_bruteforce"]
+__all__ = ["check_folds", "check_seed", "kfold_splits", "kfold_rmse", "loo_rmse_bruteforce"]
 
 logger = logging.getLogger(__name__)
 
 
+def check_folds(folds) -> int:
+    """``folds`` if it is an integer of at least 2, else a one-line InputError."""
+    if isinstance(folds, bool) or not isinstance(folds, (int, np.integer)) or folds < 2:
+        raise InputError(f"cv_folds must be an integer of at least 2, got {folds!r}; "
+                         "use 2 or more folds")
+    return int(folds)
+
+
 def kfold_splits(n: int, folds: int = 5, seed: int = 0):
     """The (train, test) index pairs of a shuffled, seeded k-fold split."""
-    if not 2 <= folds <= n:
-        raise InputError(
-            f"cv_folds must be in [2, n] = [2, {n}], got {folds}; lower cv_folds"
-        )
+    check_folds(folds)
+    if folds > n:
+        raise InputError(f"cv_folds = {folds} is more than the n = {n} points; lower "
+                         "cv_folds or add points")
+    check_seed(seed)
     return list(KFold(n_splits=folds, shuffle=True, random_state=seed).split(np.arange(n)))
 
 
