@@ -168,12 +168,6 @@ def synthetic_dataset(
     df["max_abs_pitch_deg"] = np.abs(df.landing_pitch_deg) + 1.0
     df["lands_on_wheels"] = True
     df["n_steps"] = 20000
-    df["t2_contact_s"] = df.t2_s - 0.01
-    df["landing_s"] = df.t3_s + 0.1
-    df["airborne_s"] = 0.05 + 0.01 * df.vc_m_s
-    df["landing_pitch_deg"] = 2.0
-    df["max_abs_pitch_deg"] = 10.0 + df.vc_m_s
-    df["lands_on_wheels"] = True
     if n_failed:
         bad = rng.choice(n, size=n_failed, replace=False)
         status = np.where(np.arange(n_failed) % 2 == 0, "diverged", "did-not-cross")
