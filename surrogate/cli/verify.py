@@ -2,32 +2,88 @@
 
 from __future__ import annotations
 
+import sys
+
 NAME = "verify"
-HELP = ("Simulate seeded (vc, hO) points off the DoE grid with the table's settings and with "
-        "the baseline (maximum damping, hold-speed torque); report improvement and "
-        "prediction error.")
+HELP = ("Simulate seeded (vc, hO) points off the DoE grid in closed loop with the table (c_AV "
+        "at its maximum until detection, then the table's c_AV and torque policy) and with "
+        "the baseline (maximum damping, hold-speed torque); report improvement, rates and "
+        "prediction error with 95 % intervals.")
 ORDER = 60
+
+
+def _fraction(text):
+    import argparse
+
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number in [0, 1], got {text!r}") from None
+    if not 0.0 <= x <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be a number in [0, 1], got {text!r}")
+    return x
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("table", metavar="TABLE.csv", help="table written by 'surrogate optimise'")
-    parser.add_argument("--points", type=int, default=20, help="number of points (default 20)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the points (default 0)")
+    parser.add_argument("--points", type=int, default=200, help="number of points (default 200)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the points and the noise (default 0)")
     parser.add_argument("--fits", metavar="FITS.json",
                         help="compare the simulation with these surrogates' predictions "
                         "(default: the table's predicted columns, interpolated)")
     parser.add_argument("--sim-config", metavar="TOML", help="simulator config (TOML)")
     parser.add_argument("--out", metavar="REPORT.csv",
-                        help="write the per-point results (and REPORT.summary.json)")
+                        help="write the per-point results (and REPORT.summary.json; the "
+                        "runner's trials and store in REPORT_trials/)")
+    parser.add_argument("--sil", action="store_true",
+                        help="software in the loop: build the exported crossing_table.c with "
+                        "the system C compiler and call it through ctypes at every decision")
+    parser.add_argument("--detection-distance-m", type=float, default=1.0, metavar="M",
+                        help="obstacle detected this far ahead (default 1 m)")
+    parser.add_argument("--damper-time-constant-s", type=float, default=0.01, metavar="S",
+                        help="first-order lag of the damper (default 0.01 s)")
+    parser.add_argument("--sigma-ho-m", type=float, default=0.0, metavar="M",
+                        help="Gaussian noise of the measured hO (default 0)")
+    parser.add_argument("--sigma-vc-m-s", type=float, default=0.0, metavar="M_S",
+                        help="Gaussian noise of the measured vc (default 0)")
+    parser.add_argument("--sweep-points", type=int, default=0, metavar="N",
+                        help="repeat the first N points at other noise levels and lags "
+                        "(default 0: no sweep)")
+    parser.add_argument("--jobs", type=int, metavar="N",
+                        help="worker processes of the runner (default: all cores)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run the simulations on a Dask cluster (tcp://host:port)")
+    parser.add_argument("--store", metavar="STORE.sqlite",
+                        help="trial store (default: REPORT_trials/trials.sqlite with --out, "
+                        "else none kept)")
+    parser.add_argument("--fail-under", type=_fraction, metavar="FRACTION",
+                        help="exit 1 if the table is no worse than the baseline at fewer than "
+                        "this fraction of the points")
+    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
     from surrogate.stages import VerifyOptions, verify_closed_loop, verify_paths
 
-    report = verify_closed_loop(args.table, VerifyOptions(points=args.points, seed=args.seed),
-                                fits=args.fits, sim_config=args.sim_config, out=args.out)
+    opts = VerifyOptions(points=args.points, seed=args.seed, sil=args.sil,
+                         detection_distance_m=args.detection_distance_m,
+                         damper_time_constant_s=args.damper_time_constant_s,
+                         sigma_ho_m=args.sigma_ho_m, sigma_vc_m_s=args.sigma_vc_m_s,
+                         sweep_points=args.sweep_points)
+    report = verify_closed_loop(args.table, opts, fits=args.fits, sim_config=args.sim_config,
+                                out=args.out, jobs=args.jobs, scheduler=args.scheduler,
+                                store=args.store, progress=False if args.quiet else None)
+    for note in report.notes:
+        print(note, file=sys.stderr)
     print(report.text())
     if args.out:
         out, side = verify_paths(args.out)
         print(f"wrote {out} and {side.name}")
+    if args.fail_under is not None:
+        line = report.gate_line(args.fail_under)
+        if report.no_worse_fraction < args.fail_under:
+            print(line, file=sys.stderr)
+            return 1
+        print(line)
     return 0

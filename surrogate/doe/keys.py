@@ -30,17 +30,23 @@ def _canonical_float(x) -> float | None:
 def canonical_trial(trial: Mapping) -> dict:
     """The factors of ``trial`` as plain floats (``tau_nm`` None for hold-speed).
 
+    A trial run by a controller (closed-loop verification) also keeps its
+    ``controller`` mapping of plain values, which then enters its key.
+
     Examples
     --------
     >>> canonical_trial({"ho_m": 0.02, "vc_m_s": 3, "cav_ns_mm": 0.4, "tau_nm": float("nan")})
     {'ho_m': 0.02, 'vc_m_s': 3.0, 'cav_ns_mm': 0.4, 'tau_nm': None}
     """
-    return {
+    out = {
         "ho_m": float(trial["ho_m"]),
         "vc_m_s": float(trial["vc_m_s"]),
         "cav_ns_mm": float(trial["cav_ns_mm"]),
         "tau_nm": _canonical_float(trial.get("tau_nm")),
     }
+    if trial.get("controller") is not None:
+        out["controller"] = {str(k): v for k, v in sorted(dict(trial["controller"]).items())}
+    return out
 
 
 def trial_key(trial: Mapping, config: SimConfig, version: str, function: str) -> str:

@@ -9,15 +9,34 @@ from pathlib import Path
 from surrogate._typedconfig import ConfigMapping, check_fields, spec
 from surrogate.errors import InputError
 
-__all__ = ["VerifyOptions", "verify_closed_loop", "verify_paths"]
+__all__ = ["VerifyOptions", "verify_closed_loop", "verify_paths", "sweep_path"]
 
 
 @dataclass(frozen=True)
 class VerifyOptions(ConfigMapping):
     """Options of :func:`verify_closed_loop`."""
 
-    points: int = spec(20, doc="Number of (vc, hO) points off the DoE grid (at least 1).")
-    seed: int = spec(0, doc="Seed of the points.", range=(0, None))
+    points: int = spec(200, doc="Number of (vc, hO) points off the DoE grid (at least 1).")
+    seed: int = spec(0, doc="Seed of the points and of the measurement noise.", range=(0, None))
+    sil: bool = spec(False, doc="Look up with the exported C, compiled and called through "
+                     "ctypes (software in the loop).")
+    detection_distance_m: float = spec(1.0, doc="Distance ahead at which the obstacle is "
+                                       "detected (m).", range=(0.001, 100.0))
+    damper_time_constant_s: float = spec(0.01, doc="Time constant of the damper's first-order "
+                                         "lag (s).", range=(0.0, 10.0))
+    sigma_ho_m: float = spec(0.0, doc="Standard deviation of the measured hO (m).",
+                             range=(0.0, 1.0))
+    sigma_vc_m_s: float = spec(0.0, doc="Standard deviation of the measured vc (m/s).",
+                               range=(0.0, 10.0))
+    sweep_points: int = spec(0, doc="Points repeated at the sweep's noise levels and lags.",
+                             range=(0, 10000))
+    sweep_sigma_ho_m: tuple[float, ...] = spec((0.002, 0.005), doc="Noise levels of the sweep: "
+                                               "sigma of hO (m), paired with sweep_sigma_vc_m_s.",
+                                               range=(0.0, 1.0))
+    sweep_sigma_vc_m_s: tuple[float, ...] = spec((0.2, 0.5), doc="Noise levels of the sweep: "
+                                                 "sigma of vc (m/s).", range=(0.0, 10.0))
+    sweep_lag_s: tuple[float, ...] = spec((0.03, 0.1), doc="Damper lags of the sweep (s).",
+                                          range=(0.0, 10.0))
 
     def __post_init__(self):
         check_fields(self)
@@ -36,7 +55,8 @@ def verify_paths(out) -> tuple[Path, Path]:
 
 
 def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None,
-                       sim_config=None, out=None, simulate=None):
+                       sim_config=None, out=None, simulate=None, jobs=None, scheduler=None,
+                       store=None, progress=None):
     """Simulate seeded points with the table's settings and with the baseline.
 
     Parameters
@@ -44,7 +64,7 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
     table : CrossingTable, str or Path
         The table, or its CSV written by :func:`optimise_fits`.
     options : VerifyOptions, optional
-        Number of points and their seed.
+        Points, seed, closed loop (detection, lag, noise), software in the loop, sweep.
     fits : FitSet, PolynomialFits, str or Path, optional
         Surrogates whose predictions are compared with the simulation (default:
         the table's predicted columns, interpolated).
@@ -53,7 +73,13 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
     out : str or Path, optional
         Write the per-point results and the summary there (:func:`verify_paths`).
     simulate : callable, optional
-        ``simulate(trial, config) -> row`` in place of the bundled simulator.
+        ``simulate(trial, config) -> row`` in place of the bundled simulator (run in
+        this process, decisions from the true speed).
+    jobs, scheduler, store : optional
+        The DoE runner's worker processes, Dask scheduler and trial store
+        (default store: ``<out stem>.trials.sqlite`` beside ``out``, else none kept).
+    progress : bool, optional
+        Progress bar of the runner.
 
     Returns
     -------
@@ -64,9 +90,11 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
         raise InputError(f"--points must be at least 1, got {opts.points}")
     from surrogate.optimise import load_fits, read_table
     from surrogate.sim.config import load_sim_config
-    from surrogate.verify import verify_table
+    from surrogate.verify import LoopSettings, verify_table
 
+    table_path = None
     if isinstance(table, (str, Path)):
+        table_path = Path(table).resolve()
         table = read_table(table)
     if isinstance(fits, (str, Path)):
         fits = load_fits(fits)
@@ -74,11 +102,46 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
         sim_config = load_sim_config(sim_config)
     if out is not None and not Path(out).parent.exists():
         raise InputError(f"--out directory {str(Path(out).parent)!r} does not exist")
-    report = verify_table(table, opts.points, opts.seed, sim_config, fits, simulate=simulate)
+    loop = LoopSettings(opts.detection_distance_m, opts.damper_time_constant_s, opts.sigma_ho_m,
+                        opts.sigma_vc_m_s)
+    work_dir = None
+    if out is not None:
+        work_dir = Path(out).parent / f"{Path(out).stem}_trials"
+        if store is None:
+            store = work_dir / "trials.sqlite"
+    report = verify_table(table, opts.points, opts.seed, sim_config, fits, simulate=simulate,
+                          loop=loop, sil=opts.sil, table_path=table_path, jobs=jobs,
+                          scheduler=scheduler, store=store, work_dir=work_dir,
+                          sweep_points=opts.sweep_points,
+                          sweep_sigma_ho_m=opts.sweep_sigma_ho_m,
+                          sweep_sigma_vc_m_s=opts.sweep_sigma_vc_m_s,
+                          sweep_lag_s=opts.sweep_lag_s, progress=progress)
     if out is not None:
         from surrogate.optimise.fits import _atomic_write_text
 
         points, summary = verify_paths(out)
         _atomic_write_text(points, report.points.to_csv(index=False, float_format="%.10g"))
-        _atomic_write_text(summary, json.dumps(report.summary, indent=1))
+        _atomic_write_text(summary, json.dumps(report.summary, indent=1, default=_plain))
+        if len(report.sweep) > 1:
+            from surrogate.closedloop.plots import sweep_figure
+
+            sweep_figure(report.sweep, sweep_path(out))
     return report
+
+
+def sweep_path(out) -> Path:
+    """The figure of the improvement against noise level and damper lag beside ``out``.
+
+    Examples
+    --------
+    >>> sweep_path("run/verify.csv").as_posix()
+    'run/verify_sweep.png'
+    """
+    path = Path(out)
+    return path.with_name(f"{path.stem}_sweep.png")
+
+
+def _plain(x):
+    if hasattr(x, "item"):
+        return x.item()
+    raise TypeError(f"{type(x).__name__} is not JSON serialisable")

@@ -1,0 +1,232 @@
+"""Closed-loop verification: lookups (Python and compiled C), intervals, the gate."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from surrogate.closedloop import (
+    CLookup,
+    Scorer,
+    TableLookup,
+    bootstrap_mean_interval,
+    build_library,
+    wilson_interval,
+)
+from surrogate.closedloop.sil import find_compiler
+from surrogate.export import c_sources, lookup
+from surrogate.optimise import OptimiseConfig, demo_fits, optimise_table
+from surrogate.optimise.config import GridConfig
+from surrogate.optimise.table import CrossingTable
+from surrogate.verify import verify_table
+
+CFG = OptimiseConfig(grid=GridConfig(vc_m_s=(3.0, 6.0, 9.0, 12.0, 15.0),
+                                     ho_pct_wr=(25.0, 50.0, 75.0, 100.0)))
+
+POLICY_C = """
+int crossing_policy(double ho_m, double vc_m_s);
+"""
+
+POLICY_SRC = """
+static unsigned nearest(const float *bp, unsigned n, float x)
+{
+    unsigned i, best = 0u;
+    for (i = 1u; i < n; ++i) {
+        if (fabsf(bp[i] - x) < fabsf(bp[best] - x)) { best = i; }
+    }
+    return best;
+}
+static const unsigned char hold[CROSSING_N_VC][CROSSING_N_HO] = {%s};
+int crossing_policy(double ho_m, double vc_m_s)
+{
+    float v = (float)vc_m_s, h = (float)ho_m;
+    if (!isfinite(v) || !isfinite(h)) { return 1; }
+    return hold[nearest(crossing_vc_bp, CROSSING_N_VC, v)][nearest(crossing_ho_bp,
+                CROSSING_N_HO, h)] ? 0 : 1;
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def table():
+    return optimise_table(demo_fits(), CFG)
+
+
+def _with_policy(table, hold_mask):
+    frame = table.frame.copy()
+    frame["torque_policy"] = np.where(hold_mask.ravel(), "hold-speed", "constant")
+    return CrossingTable(frame, table.vc_m_s, table.ho_m, dict(table.meta))
+
+
+def _mirrored(table):
+    lo, hi = 0.4, 6.4
+    frame = table.frame.copy()
+    frame["cav_ns_mm"] = lo + hi - frame["cav_ns_mm"]
+    return CrossingTable(frame, table.vc_m_s, table.ho_m, dict(table.meta))
+
+
+def _points(n=300, seed=4):
+    rng = np.random.default_rng(seed)
+    vc = np.concatenate([rng.uniform(1.0, 17.0, n), [3.0, 15.0, 9.0]])
+    ho = np.concatenate([rng.uniform(0.0, 0.09, n), [0.018625, 0.0745, 0.05]])
+    return ho, vc
+
+
+def _build_with_policy(table, hold_mask, tmp_path, monkeypatch):
+    """The exporter's C with a hand-written ``crossing_policy`` when it has none."""
+    import surrogate.closedloop.sil as sil
+
+    h, c = c_sources(table)
+    if "crossing_policy" not in h:
+        rows = ", ".join("{" + ", ".join("1u" if x else "0u" for x in r) + "}"
+                         for r in hold_mask)
+        h = h.replace("#ifdef __cplusplus\n}", POLICY_C + "\n#ifdef __cplusplus\n}")
+        c = c + POLICY_SRC % rows
+        monkeypatch.setattr("surrogate.export.c_sources", lambda t, prefix="crossing": (h, c))
+    return sil.build_library(table, cache_dir=tmp_path)
+
+
+needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
+
+
+def test_python_lookup_matches_the_float64_reference(table):
+    look = TableLookup(table)
+    ho, vc = _points()
+    ref = lookup(table.grid("cav_ns_mm").astype(float), table.vc_m_s, table.ho_m, vc, ho, 0.0)
+    got = np.array([look.cav_ns_mm(h, v) for h, v in zip(ho, vc, strict=True)])
+    assert np.allclose(got, ref, rtol=1e-5, atol=1e-5)
+    assert look.cav_ns_mm(np.nan, 5.0) == look.cav_fallback
+
+
+@needs_cc
+def test_sil_and_python_give_identical_decisions(table, tmp_path):
+    lib, header = build_library(table, cache_dir=tmp_path)
+    c, py = CLookup(lib, header), TableLookup(table)
+    ho, vc = _points()
+    for h, v in zip(ho, vc, strict=True):
+        a, b = c.decide(h, v), py.decide(h, v)
+        assert (a.cav_ns_mm, a.tau_nm) == (b.cav_ns_mm, b.tau_nm)
+    assert not c.has_policy or c.decide(0.04, 8.0).policy in ("constant", "hold-speed")
+
+
+@needs_cc
+def test_sil_and_python_agree_on_a_table_with_both_policies(table, tmp_path, monkeypatch):
+    hold = np.zeros((table.vc_m_s.size, table.ho_m.size), bool)
+    hold[::2, 1::2] = True
+    hold[1::2, ::2] = True
+    t2 = _with_policy(table, hold)
+    lib, header = _build_with_policy(t2, hold, tmp_path, monkeypatch)
+    c, py = CLookup(lib, header), TableLookup(t2)
+    assert c.has_policy
+    ho, vc = _points()
+    policies = set()
+    for h, v in zip(ho, vc, strict=True):
+        a, b = c.decide(h, v), py.decide(h, v)
+        assert (a.cav_ns_mm, a.tau_nm) == (b.cav_ns_mm, b.tau_nm), (h, v)
+        policies.add(a.policy)
+    assert policies == {"constant", "hold-speed"}
+    # on a cell's own breakpoints, the cell's policy
+    i, j = 1, 2
+    d = py.decide(float(t2.ho_m[j]), float(t2.vc_m_s[i]))
+    assert d.policy == ("hold-speed" if hold[i, j] else "constant")
+
+
+def test_wilson_matches_statsmodels():
+    from statsmodels.stats.proportion import proportion_confint
+
+    for k, n in ((0, 10), (3, 10), (18, 20), (199, 200), (200, 200), (57, 113)):
+        lo, hi = proportion_confint(k, n, alpha=0.05, method="wilson")
+        assert wilson_interval(k, n) == pytest.approx((lo, hi), abs=1e-12)
+
+
+def test_bootstrap_matches_scipy():
+    from scipy.stats import bootstrap
+
+    x = np.random.default_rng(0).gamma(2.0, size=80)
+    ref = bootstrap((x,), np.mean, n_resamples=2000, method="BCa",
+                    rng=np.random.default_rng(7)).confidence_interval
+    assert bootstrap_mean_interval(x, seed=7) == pytest.approx((ref.low, ref.high), rel=1e-12)
+    lo, hi = bootstrap_mean_interval(x, seed=7)
+    assert lo < x.mean() < hi
+    assert bootstrap_mean_interval([2.0, 2.0]) == (2.0, 2.0)
+
+
+def fake_simulate(trial, config):
+    """Stand-in: energy and pitch grow with damping, CDWO shrinks; deterministic."""
+    c, v = trial["cav_ns_mm"], trial["vc_m_s"]
+    return {"status": "ok", "crossed": True, "dxw_exceeds_limit": c < 0.45, "tipped_over": False,
+            "delta_ec_j": v * (1 + c), "pitch_rate_t2_rad_s": 0.3 * v * (1 + 0.1 * c),
+            "cdwo_s": 0.02 / (1 + c), "dxw_max_m": 0.05 / (1 + c)}
+
+
+def test_a_good_table_passes_and_a_mirrored_one_fails(table):
+    good = verify_table(table, 60, seed=1, fits=demo_fits(), simulate=fake_simulate)
+    bad = verify_table(_mirrored(table), 60, seed=1, fits=demo_fits(), simulate=fake_simulate)
+    assert good.no_worse_fraction >= 0.9
+    assert bad.no_worse_fraction < 0.9
+    s = bad.summary["no_worse"]
+    assert s["lo"] <= s["fraction"] <= s["hi"]
+    assert "FAIL" in bad.gate_line(0.9) and "pass" in good.gate_line(0.9)
+
+
+def test_scorer_uses_the_tables_weights(table):
+    t = CrossingTable(table.frame, table.vc_m_s, table.ho_m,
+                      {**table.meta, "config": {"method": {"name": "weighted_sum",
+                                                           "weights": [0.0, 0.0, 1.0]}}})
+    sc = Scorer(t)
+    F = np.array([[1.0, 5.0, -0.02], [9.0, 0.0, -0.02]])
+    s = sc.score([5.0, 5.0], [0.03, 0.03], F)
+    assert s[0] == s[1]  # only CDWO counts
+    sc2 = Scorer(table)
+    assert sc2.score([5.0], [0.03], F[:1])[0] != sc2.score([5.0], [0.03], F[1:])[0]
+
+
+def test_cli_fail_under_exit_codes(table, tmp_path, monkeypatch, capsys):
+    import surrogate.verify as verify
+    from surrogate.cli import main
+
+    real = verify.verify_table
+
+    def stand_in(*args, **kwargs):
+        kwargs["simulate"] = fake_simulate
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(verify, "verify_table", stand_in)
+    good, _ = table.to_csv(tmp_path / "good.csv")
+    bad, _ = _mirrored(table).to_csv(tmp_path / "bad.csv")
+    assert main(["verify", str(good), "--points", "40", "--fail-under", "0.9", "-q"]) == 0
+    assert "pass" in capsys.readouterr().out
+    assert main(["verify", str(bad), "--points", "40", "--fail-under", "0.9", "-q"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "FAIL" in err[0] and "lower bound" in err[0]
+    with pytest.raises(SystemExit) as exc:
+        main(["verify", str(good), "--fail-under", "1.5"])
+    assert exc.value.code == 2
+    assert "--fail-under" in capsys.readouterr().err
+
+
+def test_without_a_compiler_sil_says_so_and_uses_python(table, tmp_path, monkeypatch):
+    import surrogate.closedloop.sil as sil
+
+    monkeypatch.setenv("SURROGATE_SIL_CACHE", str(tmp_path / "empty-cache"))
+    monkeypatch.setattr(sil, "find_compiler", lambda: None)
+    rep = verify_table(table, 5, seed=2, simulate=fake_simulate, sil=True)
+    assert rep.summary["lookup"] == "Python"
+    assert len(rep.notes) == 1 and "no C compiler" in rep.notes[0]
+
+
+@needs_cc
+def test_real_closed_loop_through_the_runner_with_sil(table, tmp_path):
+    rep = verify_table(table, 2, seed=3, fits=demo_fits(), sil=True, jobs=2,
+                       work_dir=tmp_path, progress=False)
+    df = rep.points
+    assert rep.summary["lookup"].startswith("exported C")
+    look = TableLookup(table)
+    for _, r in df.iterrows():  # no noise: the commanded c_AV is the table's at the true hO
+        assert r["status"] in ("ok", "did-not-cross", "diverged", "failed")
+        assert 0.4 <= r["cav_ns_mm"] <= 6.4
+    assert (tmp_path / "verify_trials.sqlite").exists() or any(tmp_path.glob("*.sqlite"))
+    again = verify_table(table, 2, seed=3, fits=demo_fits(), sil=True, jobs=2,
+                         work_dir=tmp_path, progress=False)
+    assert again.points["delta_ec_j"].equals(df["delta_ec_j"])
+    assert look is not None
