@@ -458,7 +458,7 @@ def verify_table(table, n: int = 200, seed: int = 0, sim_config=None, fits=None,
     for li, lv in enumerate(levels):
         if li > 0 and m_sweep == 0:
             break
-        m = n if li == 0 else m_sweep
+        m = m_sweep or n  # every level on the same points
         d = df.iloc[:m] if li == 0 else _level_frame(vc[:m], ho[:m], per_level[li],
                                                       base_rows[:m], scorer)
         okl = (d["status"] == "ok").to_numpy() & (d["status_baseline"] == "ok").to_numpy()

@@ -8,7 +8,7 @@ NAME = "verify"
 HELP = ("Simulate seeded (vc, hO) points off the DoE grid in closed loop with the table (c_AV "
         "at its maximum until detection, then the table's c_AV and torque policy) and with "
         "the baseline (maximum damping, hold-speed torque); report improvement, rates and "
-        "prediction error with 95 % intervals.")
+        "prediction error with 95-percent intervals.")
 ORDER = 60
 
 

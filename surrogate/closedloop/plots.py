@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 __all__ = ["sweep_figure"]
@@ -31,7 +32,8 @@ def sweep_figure(sweep, out) -> Path:
             ax = axes[row, col]
             m = d[y].to_numpy(float)
             lo, hi = d[f"{y}_lo"].to_numpy(float), d[f"{y}_hi"].to_numpy(float)
-            ax.errorbar(xs, m, yerr=[m - lo, hi - m], marker="o", capsize=3)
+            err = [np.clip(m - lo, 0.0, None), np.clip(hi - m, 0.0, None)]
+            ax.errorbar(xs, m, yerr=err, marker="o", capsize=3)
             if row == 0:
                 ax.axhline(0.0, color="0.6", lw=0.8)
             else:

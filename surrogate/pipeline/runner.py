@@ -196,7 +196,11 @@ def _verify_options(ctx):
     from surrogate.stages import VerifyOptions
 
     v = ctx.study.verify
-    return VerifyOptions(points=v.points, seed=v.seed)
+    return VerifyOptions(points=v.points, seed=v.seed, sil=v.sil,
+                         detection_distance_m=v.detection_distance_m,
+                         damper_time_constant_s=v.damper_time_constant_s,
+                         sigma_ho_m=v.sigma_ho_m, sigma_vc_m_s=v.sigma_vc_m_s,
+                         sweep_points=v.sweep_points)
 
 
 def _verify_run(ctx):
@@ -205,7 +209,10 @@ def _verify_run(ctx):
     return verify_closed_loop(ctx.result("optimise", "optimise", "table.csv"),
                               _verify_options(ctx), fits=ctx.result("fit", "fit", "fits.json"),
                               sim_config=ctx.path("config", "simulator.toml"),
-                              out=ctx.path("verify", "verify.csv"))
+                              out=ctx.path("verify", "verify.csv"),
+                              jobs=None if ctx.scheduler else ctx.jobs,
+                              scheduler=ctx.scheduler,
+                              progress=False if ctx.quiet else None)
 
 
 def _report_run(ctx):

@@ -64,9 +64,19 @@ class ExportSection:
 
 @dataclass(frozen=True)
 class VerifySection:
-    points: int = spec(6, doc="Closed-loop verification points off the DoE grid.",
+    points: int = spec(200, doc="Closed-loop verification points off the DoE grid (0: none).",
                        range=(0, 10000))
-    seed: int = spec(0, doc="Seed of the verification points.", range=(0, None))
+    seed: int = spec(0, doc="Seed of the verification points and noise.", range=(0, None))
+    sil: bool = spec(True, doc="Look up with the exported C through ctypes (software in the "
+                     "loop); without a C compiler, the Python lookup.")
+    detection_distance_m: float = spec(1.0, doc="Obstacle detected this far ahead (m).",
+                                       range=(0.001, 100.0))
+    damper_time_constant_s: float = spec(0.01, doc="First-order lag of the damper (s).",
+                                         range=(0.0, 10.0))
+    sigma_ho_m: float = spec(0.0, doc="Noise of the measured hO (m).", range=(0.0, 1.0))
+    sigma_vc_m_s: float = spec(0.0, doc="Noise of the measured vc (m/s).", range=(0.0, 10.0))
+    sweep_points: int = spec(0, doc="Points repeated at the sweep's noise levels and lags "
+                             "(the report's figure).", range=(0, 10000))
 
 
 @dataclass(frozen=True)

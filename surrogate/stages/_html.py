@@ -213,9 +213,20 @@ def render_report(study, run_dir) -> Path:
         if summary.is_file():
             flat = _flatten(json.loads(summary.read_text()))
             text = _table(["summary", "value"], [[html.escape(k), _fmt(v)] for k, v in flat])
+        sweep = ctx.path("verify", "verify_sweep.png")
+        figure = ""
+        if sweep.is_file():
+            rel = os.path.relpath(sweep, ctx.run_dir)
+            figure = (f'<figure><img src="{html.escape(rel)}" alt="verify sweep"><figcaption>'
+                      "improvement over the baseline against measurement noise and damper "
+                      "lag (95 % intervals)</figcaption></figure>")
         parts += ["<h2>Closed-loop verification</h2>",
-                  "<p>Each point is simulated with the table's settings and with the paper's "
-                  "baseline (maximum damping, hold-speed torque).</p>", text,
+                  "<p>Each point is simulated in closed loop with the table (c_AV at its "
+                  "maximum until the obstacle is detected, then the table's c_AV and torque "
+                  "policy from the measured hO and vc, the damper following with a "
+                  "first-order lag) and with the paper's baseline (maximum damping, "
+                  "hold-speed torque). Intervals are 95 %: Wilson for fractions, bootstrap "
+                  "for means.</p>", text, figure,
                   _csv_table(ctx.path("verify", "verify.csv"))]
     parts.append("</body></html>")
     out = ctx.path("report.html")
