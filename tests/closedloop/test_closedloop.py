@@ -230,3 +230,20 @@ def test_real_closed_loop_through_the_runner_with_sil(table, tmp_path):
                          work_dir=tmp_path, progress=False)
     assert again.points["delta_ec_j"].equals(df["delta_ec_j"])
     assert look is not None
+
+
+def test_the_controller_enters_the_trial_key_and_the_table_path_does_not():
+    from surrogate.closedloop import ControllerSpec
+    from surrogate.doe.keys import trial_key
+    from surrogate.sim.config import SimConfig
+
+    base = {"ho_m": 0.03, "vc_m_s": 7.0, "cav_ns_mm": 6.4, "tau_nm": None}
+    spec = ControllerSpec(table_sha256="ab", lookup="c").to_dict()
+    fn, cfg = "surrogate.closedloop.controller:controlled_row", SimConfig()
+    k0 = trial_key(base, cfg, "1", fn)
+    k1 = trial_key({**base, "controller": spec, "controller_table": "/a/t.csv"}, cfg, "1", fn)
+    k2 = trial_key({**base, "controller": spec, "controller_table": "/b/t.csv"}, cfg, "1", fn)
+    lagged = dict(spec, damper_time_constant_s=0.05)
+    k3 = trial_key({**base, "controller": lagged, "controller_table": "/a/t.csv"}, cfg, "1", fn)
+    assert k1 == k2 and len({k0, k1, k3}) == 3
+    assert k0 == trial_key(dict(base, controller=None), cfg, "1", fn)
