@@ -417,7 +417,7 @@ def verify_table(table, n: int = 200, seed: int = 0, sim_config=None, fits=None,
     base_rows = rows[n_ctrl:]
     scorer = Scorer(table)
     per_level = {}
-    for (li, k), row in zip(index, rows[:n_ctrl], strict=True):
+    for (li, _k), row in zip(index, rows[:n_ctrl], strict=True):
         per_level.setdefault(li, []).append(row)
     df = _level_frame(vc, ho, per_level[0], base_rows, scorer)
     metrics = METRICS + tuple(m for m in EXTRA_METRICS

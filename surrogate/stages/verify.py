@@ -134,7 +134,7 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
 
         points, summary = verify_paths(out)
         write_set({points: report.points.to_csv(index=False, float_format="%.10g"),
-                   summary: json.dumps(report.summary, indent=1, default=_plain)})  # both or neither
+                   summary: json.dumps(report.summary, indent=1, default=_plain)})
         if len(report.sweep) > 1:
             from surrogate.closedloop.plots import sweep_figure
 
