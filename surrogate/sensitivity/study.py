@@ -158,7 +158,7 @@ def load_sensitivity_study(path: str | Path) -> SensitivityStudy:
     study = from_mapping(StudySection, _table(data, "study", p), prefix="study", source=src)
     morris = from_mapping(MorrisSection, _table(data, "morris", p), prefix="morris", source=src)
     sob = dict(_table(data, "sobol", p))
-    top = sob.pop("parameters", 3)
+    top = sob.pop("parameters", None)
     sobol = from_mapping(SobolSection, sob, prefix="sobol", source=src)
 
     prm = dict(_table(data, "parameters", p))
@@ -190,6 +190,8 @@ def load_sensitivity_study(path: str | Path) -> SensitivityStudy:
                              f"<= {prmtr.high:g} (the plausible range), got {rng!r}")
         bounds[n] = (float(rng[0]), float(rng[1]))
 
+    if top is None:
+        top = min(3, len(names))
     if isinstance(top, int) and not isinstance(top, bool):
         if not 0 <= top <= len(names):
             raise InputError(f"{p}: sobol.parameters must be in [0, {len(names)}] (the "

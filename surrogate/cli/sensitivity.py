@@ -1,0 +1,74 @@
+"""``surrogate sensitivity``: global sensitivity and trend robustness of a study."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+
+NAME = "sensitivity"
+HELP = ("Global sensitivity (Morris, Sobol') of the metrics and of the paper's statements to "
+        "the unpublished vehicle parameters, each sampled vehicle run as a resumable DoE "
+        "campaign; writes indices, trend robustness, figures and report.html.")
+ORDER = 70
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("study", metavar="STUDY", help="sensitivity study TOML "
+                        "(e.g. studies/sensitivity.toml)")
+    parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
+                        help=f"worker processes of the local pool (default: one per core, "
+                        f"{os.cpu_count()} here)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run the trials on a Dask cluster: scheduler address "
+                        "(tcp://host:port) or scheduler file")
+    parser.add_argument("--run-dir", metavar="DIR", default=None,
+                        help="output folder (default: the study's run_dir)")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="check the study and print its cost, run nothing")
+    parser.add_argument("--quiet", "-q", action="store_true",
+                        help="no progress bar, no summary")
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from surrogate.doe.runner import _check_jobs
+    from surrogate.sensitivity import load_sensitivity_study, run_sensitivity
+
+    study = load_sensitivity_study(args.study)
+    if args.run_dir:
+        study = dataclasses.replace(
+            study, study=dataclasses.replace(study.study, run_dir=args.run_dir))
+    _check_jobs(args.jobs, args.scheduler)
+    if args.dry_run:
+        n = len(study.design(study.base_config(), "reduced"))
+        print(f"{study.study.name}: {len(study.names)} parameters; 1 + {study.n_morris()} "
+              f"Morris + {study.n_sobol()} Sobol' vehicles x {n} trials = "
+              f"{study.n_trials() + n} trials into {study.run_dir}")
+        return 0
+    words = ["surrogate", "sensitivity", args.study]
+    if args.run_dir:
+        words += ["--run-dir", args.run_dir]
+    if args.scheduler:
+        words += ["--scheduler", args.scheduler]
+    result = run_sensitivity(study, jobs=args.jobs, scheduler=args.scheduler,
+                             progress=False if args.quiet else None,
+                             command=shlex.join(words))
+    if not args.quiet:
+        print(result.summary_line())
+        for _, r in result.robustness.iterrows():
+            extra = f" ({r['flipped_by']})" if r["flipped_by"] else ""
+            print(f"  {r['id']} {r['verdict']}{extra}: {r['statement']} - holds on "
+                  f"{r['holds_share']:.0%} of the vehicles")
+    return 0
