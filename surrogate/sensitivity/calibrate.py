@@ -142,7 +142,8 @@ class CalibrationResult:
         Correlation matrix of the estimates.
     metrics : tuple of str
     scale : dict
-        The unit each metric's residuals are divided by.
+        The uncertainty each metric's residuals are divided by
+        (``"relative"``: the reference value).
     rms_start, rms : float
         RMS scaled residual at the start and at the optimum.
     n_residuals, n_evaluations : int
@@ -203,8 +204,10 @@ def calibrate(reference: pd.DataFrame, parameters: Sequence[str] = (
     metrics : sequence of str, optional
         Metrics to fit (default: those the reference has).
     sigma : mapping, optional
-        ``{metric: uncertainty}`` of the reference values; by default each
-        metric is scaled by its standard deviation over the reference.
+        ``{metric: uncertainty}`` of the reference values, in the metric's
+        unit; by default every value has the same relative uncertainty (its
+        residual is divided by the value, floored at 5 % of the metric's mean
+        magnitude). The size of the uncertainty is estimated from the residuals.
     bounds : mapping, optional
         Narrower search ranges ``{name: (low, high)}`` (default: plausible ranges).
     start : mapping, optional
@@ -245,19 +248,21 @@ def calibrate(reference: pd.DataFrame, parameters: Sequence[str] = (
     u0 = np.clip((np.array([x0[n] for n in names]) - lo) / span, 0.0, 1.0)
 
     Y = ref[list(metrics)].to_numpy(dtype=float)
+    S = np.empty_like(Y)
     scale = {}
     for j, m in enumerate(metrics):
         if sigma and m in sigma:
-            s = float(sigma[m])
-            if not (math.isfinite(s) and s > 0):
-                raise InputError(f"sigma.{m} must be a positive number, got {sigma[m]!r}")
-        else:
-            col = Y[:, j][np.isfinite(Y[:, j])]
-            s = float(np.std(col)) if col.size > 1 else 0.0
-            if not s > 1e-12 * max(1.0, float(np.abs(col).mean()) if col.size else 1.0):
-                s = float(np.abs(col).mean()) if col.size and np.abs(col).mean() > 0 else 1.0
-        scale[m] = s
-    S = np.array([scale[m] for m in metrics])
+            s = sigma[m]
+            if isinstance(s, bool) or not isinstance(s, (int, float)) or not (
+                    math.isfinite(s) and s > 0):
+                raise InputError(f"sigma.{m} must be a positive number, got {s!r}")
+            S[:, j] = float(s)
+            scale[m] = float(s)
+        else:  # the same relative error on every value, floored near zero
+            col = np.abs(Y[:, j])
+            floor = 0.05 * float(np.nanmean(col)) if np.isfinite(col).any() else 1.0
+            S[:, j] = np.maximum(col, floor if floor > 0 else 1.0)
+            scale[m] = "relative"
     mask = np.isfinite(Y)
     trials = [{k: (None if k == "tau_nm" and not np.isfinite(v) else float(v))
                for k, v in row.items() if k in (*_FACTORS, "tau_nm")}
@@ -302,3 +307,123 @@ def calibrate(reference: pd.DataFrame, parameters: Sequence[str] = (
         correlation=corr, metrics=tuple(metrics), scale=scale,
         rms_start=float(np.sqrt(np.mean(r0 ** 2))), rms=float(np.sqrt(np.mean(fit.fun ** 2))),
         n_residuals=int(m_res), n_evaluations=n_eval, message=str(fit.message), base=base)
+
+
+# ------------------------------------------------------------ statements --
+
+_HOLDING = ("holds", "mostly holds")
+
+
+@dataclass(frozen=True)
+class StatementsResult:
+    """Plausible vehicles ranked by how many of the paper's statements hold on them.
+
+    Attributes
+    ----------
+    candidates : DataFrame
+        Every screened vehicle: its parameters, ``holding`` (statements that
+        hold on the reduced design) and ``mean_agreement``.
+    confirmed : DataFrame
+        The base vehicle and the best candidates on the paper's full design:
+        one row per vehicle with its parameters and ``holding``.
+    table : DataFrame
+        Per statement: agreement (``agree/pairs``) and verdict on each
+        confirmed vehicle (columns ``default`` and ``candidate-1`` ...).
+    best : str
+        The confirmed vehicle with the most statements holding (``default``
+        unless a candidate beats it).
+    run_dir : Path
+    """
+
+    candidates: pd.DataFrame
+    confirmed: pd.DataFrame
+    table: pd.DataFrame
+    best: str
+    run_dir: Path
+
+    def proposal(self) -> dict | None:
+        """The best candidate's parameter values, or ``None`` if the defaults win."""
+        if self.best == "default":
+            return None
+        row = self.confirmed.set_index("vehicle").loc[self.best]
+        return {k: float(v) for k, v in row.items() if k not in ("holding", "mean_agreement")}
+
+
+def calibrate_statements(study, *, confirm: int = 2, jobs: int | None = None,
+                         scheduler: str | None = None, progress: bool | None = None,
+                         command: str | None = None) -> StatementsResult:
+    """Search the study's plausible vehicles for the one that reproduces most statements.
+
+    The candidates are the study's Morris vehicles (already in its trial store
+    after :func:`run_sensitivity`); each is scored on the reduced design by
+    the number of statements that hold. The ``confirm`` best and the base
+    vehicle are then run on the paper's full design (Table 1) and compared
+    statement by statement.
+
+    Returns
+    -------
+    StatementsResult
+        Also written to ``RUN_DIR/statements/`` (``candidates.csv``,
+        ``before_after.csv``, ``proposal.json``).
+    """
+    from surrogate.doe import paper_design, read_dataset, run_campaign
+    from surrogate.pipeline.trends import CLAIMS, check_trends
+    from surrogate.sensitivity.methods import morris_sample, problem_of
+    from surrogate.sensitivity.outputs import HOLDS_SHARE, claim_ids
+    from surrogate.sensitivity.runner import _write_csv
+    from surrogate.sensitivity.vehicles import run_vehicles
+
+    if isinstance(confirm, bool) or not isinstance(confirm, int) or confirm < 1:
+        raise InputError(f"--confirm must be a positive integer, got {confirm!r}")
+    names = list(study.names)
+    base = study.base_config()
+    problem = problem_of(names, [study.bounds[n] for n in names])
+    X = morris_sample(problem, study.morris.trajectories, levels=study.morris.levels,
+                      seed=study.morris.seed)
+    runs = run_vehicles(study, "morris", names, X, jobs=jobs, scheduler=scheduler,
+                        progress=progress, command=command)
+    shares = runs.outputs[claim_ids()]
+    cand = pd.DataFrame(X, columns=names)
+    cand["holding"] = (shares >= HOLDS_SHARE).sum(axis=1).to_numpy()
+    cand["mean_agreement"] = shares.mean(axis=1).to_numpy()
+    cand = cand.drop_duplicates(subset=names)
+    ranked = cand.sort_values(["holding", "mean_agreement"], ascending=False, kind="stable")
+    top = ranked.head(confirm)
+
+    folder = study.run_dir / "statements"
+    folder.mkdir(parents=True, exist_ok=True)
+    _write_csv(ranked.reset_index(names="sample"), folder / "candidates.csv")
+    b = defaults(base)
+    vehicles = [("default", {n: b[n] for n in names})]
+    vehicles += [(f"candidate-{i + 1}", {n: float(r[n]) for n in names})
+                 for i, (_, r) in enumerate(top.iterrows())]
+    table = pd.DataFrame({"id": claim_ids(), "statement": [c.text for c in CLAIMS]})
+    confirmed = []
+    for label, values in vehicles:
+        config = vehicle_config(values, base)
+        out = folder / f"{label}.csv"
+        run_campaign(paper_design(config), out, jobs=jobs, scheduler=scheduler,
+                     store=study.run_dir / "trials.sqlite",
+                     trial_function=study.study.trial_function, progress=False,
+                     command=command)
+        res = check_trends(read_dataset(out))
+        table[f"{label} agreement"] = [f"{r.agree}/{r.pairs}" for r in res]
+        table[f"{label} verdict"] = [r.verdict for r in res]
+        held = sum(r.verdict in _HOLDING for r in res)
+        mean = float(np.mean([r.agree / r.pairs for r in res if r.pairs]))
+        confirmed.append({"vehicle": label, **values, "holding": held, "mean_agreement": mean})
+    confirmed = pd.DataFrame(confirmed)
+    order = confirmed.sort_values(["holding", "mean_agreement"], ascending=False, kind="stable")
+    best = str(order.iloc[0]["vehicle"])
+    if best != "default" and order.iloc[0]["holding"] <= confirmed.iloc[0]["holding"]:
+        best = "default"  # a proposal must make more statements hold, not just agree more
+    _write_csv(table, folder / "before_after.csv")
+    _write_csv(confirmed, folder / "confirmed.csv")
+    result = StatementsResult(ranked, confirmed, table, best, study.run_dir)
+    import json
+
+    (folder / "proposal.json").write_text(json.dumps(
+        {"best": best, "parameters": result.proposal(),
+         "holding": {r["vehicle"]: int(r["holding"]) for _, r in confirmed.iterrows()}},
+        indent=2))
+    return result
