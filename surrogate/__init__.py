@@ -9,7 +9,9 @@ The public namespace. The chain, stage by stage:
 - optimisation: :func:`optimise_table`, :class:`OptimiseConfig`, :class:`CrossingTable`;
 - exporters: :func:`export_table`, :func:`lookup`;
 - closed loop: :func:`verify_table`;
-- pipeline: :func:`load_study`, :func:`run_pipeline`.
+- pipeline: :func:`load_study`, :func:`run_pipeline`;
+- sensitivity and calibration: :func:`run_sensitivity`, :func:`load_sensitivity_study`,
+  :func:`vehicle_config`, :func:`calibrate`, :func:`calibrate_statements`.
 
 Names are imported on first use, so ``import surrogate`` stays light.
 """
@@ -65,6 +67,20 @@ _LAZY = {
     "load_study": "surrogate.pipeline",
     "run_pipeline": "surrogate.pipeline",
     "check_trends": "surrogate.pipeline",
+    # sensitivity and calibration over the unpublished parameters
+    "PARAMETERS": "surrogate.sensitivity",
+    "Parameter": "surrogate.sensitivity",
+    "vehicle_config": "surrogate.sensitivity",
+    "SensitivityStudy": "surrogate.sensitivity",
+    "SensitivityResult": "surrogate.sensitivity",
+    "load_sensitivity_study": "surrogate.sensitivity",
+    "run_sensitivity": "surrogate.sensitivity",
+    "trend_robustness": "surrogate.sensitivity",
+    "calibrate": "surrogate.sensitivity",
+    "CalibrationResult": "surrogate.sensitivity",
+    "read_reference": "surrogate.sensitivity",
+    "calibrate_statements": "surrogate.sensitivity",
+    "StatementsResult": "surrogate.sensitivity",
 }
 
 __all__ = ["__version__", "InputError", "SimulationError", "SurrogateError", *_LAZY]

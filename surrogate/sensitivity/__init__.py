@@ -17,6 +17,14 @@ Examples
 1.5
 """
 
+from surrogate.sensitivity.calibrate import (
+    CALIBRATION_METRICS,
+    CalibrationResult,
+    StatementsResult,
+    calibrate,
+    calibrate_statements,
+    read_reference,
+)
 from surrogate.sensitivity.outputs import METRICS, vehicle_outputs
 from surrogate.sensitivity.parameters import (
     PARAMETER_NAMES,
@@ -30,6 +38,12 @@ from surrogate.sensitivity.runner import SensitivityResult, rank_parameters, run
 from surrogate.sensitivity.study import SensitivityStudy, load_sensitivity_study
 
 __all__ = [
+    "CALIBRATION_METRICS",
+    "CalibrationResult",
+    "StatementsResult",
+    "calibrate",
+    "calibrate_statements",
+    "read_reference",
     "METRICS",
     "PARAMETERS",
     "PARAMETER_NAMES",
