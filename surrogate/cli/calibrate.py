@@ -57,6 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--confirm", type=_positive_int, default=2, metavar="K",
                         help="with --statements: candidates confirmed on the paper's full "
                         "design (default: 2)")
+    parser.add_argument("--run-dir", metavar="DIR", default=None,
+                        help="with --statements: the study's output folder (default: its "
+                        "run_dir; the sensitivity run's trials there are reused)")
     parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
                         help=f"worker processes (default: one per core, {os.cpu_count()} here)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -80,7 +83,12 @@ def _statements(args) -> int:
     from surrogate.sensitivity import load_sensitivity_study
     from surrogate.sensitivity.calibrate import calibrate_statements
 
+    import dataclasses
+
     study = load_sensitivity_study(args.statements)
+    if args.run_dir:
+        study = dataclasses.replace(
+            study, study=dataclasses.replace(study.study, run_dir=args.run_dir))
     _check_jobs(args.jobs, args.scheduler)
     words = ["surrogate", "calibrate", "--statements", args.statements]
     res = calibrate_statements(study, confirm=args.confirm, jobs=args.jobs,

@@ -133,3 +133,20 @@ def test_sigkill_then_rerun_runs_only_the_unfinished_trials(tmp_path):
     assert s["simulated"] == len(after) - len(before)
     # the trials finished before the kill were not run again
     assert all(after[k] == t for k, t in before.items())
+
+
+def test_statement_search_keeps_the_defaults_unless_a_vehicle_makes_more_hold(fake_result):
+    from surrogate.sensitivity import calibrate_statements
+
+    study = load_sensitivity_study(write_study(fake_result.run_dir.parent))
+    res = calibrate_statements(study, confirm=1, jobs=1, progress=False)
+    # the stand-in's trends do not depend on the parameters: every vehicle ties
+    assert len(res.candidates) <= 12 and res.candidates["holding"].nunique() == 1
+    assert list(res.confirmed["vehicle"]) == ["default", "candidate-1"]
+    assert res.confirmed["holding"].nunique() == 1
+    assert res.best == "default" and res.proposal() is None
+    assert len(res.table) == 19
+    folder = fake_result.run_dir / "statements"
+    for name in ("candidates.csv", "before_after.csv", "confirmed.csv", "proposal.json",
+                 "default.csv", "candidate-1.csv"):
+        assert (folder / name).is_file(), name
