@@ -79,11 +79,11 @@ def _check_out(path: str | None, suffix: str, flag: str) -> None:
 
 
 def _statements(args) -> int:
+    import dataclasses
+
     from surrogate.doe.runner import _check_jobs
     from surrogate.sensitivity import load_sensitivity_study
     from surrogate.sensitivity.calibrate import calibrate_statements
-
-    import dataclasses
 
     study = load_sensitivity_study(args.statements)
     if args.run_dir:
@@ -96,7 +96,7 @@ def _statements(args) -> int:
                                command=shlex.join(words))
     held = {r["vehicle"]: int(r["holding"]) for _, r in res.confirmed.iterrows()}
     print("statements holding on the paper's design: "
-          + ", ".join(f"{k} {v}/19" for k, v in held.items()))
+          + ", ".join(f"{k} {v}/{len(res.table)}" for k, v in held.items()))
     prop = res.proposal()
     if prop is None:
         print("no plausible vehicle screened makes more statements hold than the defaults")

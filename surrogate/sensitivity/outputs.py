@@ -9,8 +9,8 @@ Examples
 --------
 >>> [c for c in METRICS if c != "landing_pitch_deg"]
 ['delta_ec_j', 'pitch_rate_t2_rad_s', 'cdwo_s', 'dxw_max_m', 'crossed']
->>> claim_id(0), claim_id(18)
-('S01', 'S19')
+>>> claim_id(0), claim_id(11)
+('S01', 'S12')
 """
 
 from __future__ import annotations

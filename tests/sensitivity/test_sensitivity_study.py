@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 
 from surrogate.doe import TrialStore
+from surrogate.pipeline.trends import CLAIMS
 from surrogate.sensitivity import load_sensitivity_study, run_sensitivity
 
 FAKE = "sens_fake_sim:fake_row"
@@ -69,7 +70,7 @@ def test_screening_finds_the_parameters_each_metric_depends_on(fake_result):
 
 def test_every_statement_gets_a_verdict_and_the_files_are_written(fake_result):
     r = fake_result.robustness
-    assert len(r) == 19 and r["verdict"].notna().all()
+    assert len(r) == len(CLAIMS) and r["verdict"].notna().all()
     # the stand-in's ΔEc grows with hO, vc and c_AV on every vehicle
     assert r.set_index("id").loc["S08", "verdict"] == "robust"
     run = fake_result.run_dir
@@ -145,7 +146,7 @@ def test_statement_search_keeps_the_defaults_unless_a_vehicle_makes_more_hold(fa
     assert list(res.confirmed["vehicle"]) == ["default", "candidate-1"]
     assert res.confirmed["holding"].nunique() == 1
     assert res.best == "default" and res.proposal() is None
-    assert len(res.table) == 19
+    assert len(res.table) == len(CLAIMS)
     folder = fake_result.run_dir / "statements"
     for name in ("candidates.csv", "before_after.csv", "confirmed.csv", "proposal.json",
                  "default.csv", "candidate-1.csv"):
