@@ -31,6 +31,7 @@ from surrogate.doe.runner import (
     CampaignResult,
     resolve_trial_function,
     run_campaign,
+    shared_workers,
     store_path,
 )
 from surrogate.doe.store import TrialStore
@@ -57,6 +58,7 @@ __all__ = [
     "trial_keys",
     "TrialStore",
     "run_campaign",
+    "shared_workers",
     "CampaignResult",
     "resolve_trial_function",
     "store_path",

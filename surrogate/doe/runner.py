@@ -10,6 +10,7 @@ whose function raises, or whose worker process dies, is stored as a
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import logging
@@ -45,6 +46,7 @@ __all__ = [
     "DEFAULT_TRIAL_FUNCTION",
     "CampaignResult",
     "run_campaign",
+    "shared_workers",
     "resolve_trial_function",
     "store_path",
 ]
@@ -198,12 +200,14 @@ OnDone = Callable[[Task, tuple[dict, float, str]], None]
 
 
 def _drain(pool: ProcessPoolExecutor, queue: deque, fn, config, limit: int,
-           on_done: OnDone) -> list[Task]:
+           on_done: OnDone, keep: bool = False) -> tuple[list[Task], bool]:
     """Run ``queue`` on ``pool`` (at most ``limit`` in flight); return the tasks in
-    flight when a worker died and broke the pool (the rest stay in ``queue``)."""
+    flight when a worker died and broke the pool (the rest stay in ``queue``), and
+    whether the pool is still open: with ``keep``, a pool that did not break is
+    left running for the next call, otherwise it is shut down."""
     inflight: dict = {}
     lost: list[Task] = []
-    broken = False
+    broken = completed = False
     try:
         while (queue or inflight) and not broken:
             while queue and len(inflight) < limit:
@@ -227,9 +231,45 @@ def _drain(pool: ProcessPoolExecutor, queue: deque, fn, config, limit: int,
                 else:
                     on_done(task, result)
         lost.extend(inflight.values())
+        completed = not broken
     finally:
-        pool.shutdown(wait=not broken and not inflight, cancel_futures=True)
-    return lost
+        if not (keep and completed):
+            pool.shutdown(wait=not broken and not inflight, cancel_futures=True)
+    return lost, keep and completed
+
+
+_SHARED_POOLS: list[dict] = []  # {jobs: pool} of each open shared_workers() block
+
+
+@contextlib.contextmanager
+def shared_workers():
+    """Keep the local worker processes alive across the campaigns run in the block.
+
+    A study that runs many small campaigns (one per sampled vehicle, say)
+    would otherwise start its worker processes once per campaign. Inside the
+    block the local pool of each ``jobs`` is started once and shut down at
+    the end; a pool broken by a dying worker is replaced as usual.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from surrogate.doe import full_factorial
+    >>> design = full_factorial({"ho_wr": [0.25], "vc_m_s": [6, 12], "cav_ns_mm": [1.6]})
+    >>> with tempfile.TemporaryDirectory() as tmp, shared_workers():
+    ...     a = run_campaign(design, pathlib.Path(tmp) / "a.csv", jobs=1)
+    ...     b = run_campaign(design, pathlib.Path(tmp) / "b.csv", jobs=1,
+    ...                      store=pathlib.Path(tmp) / "b.sqlite")
+    >>> a.n_simulated, b.n_simulated
+    (2, 2)
+    """
+    pools: dict = {}
+    _SHARED_POOLS.append(pools)
+    try:
+        yield
+    finally:
+        _SHARED_POOLS.remove(pools)
+        for pool in pools.values():
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_local(tasks: list[Task], fn, config: SimConfig, jobs: int, on_done: OnDone) -> None:
@@ -241,8 +281,18 @@ def _run_local(tasks: list[Task], fn, config: SimConfig, jobs: int, on_done: OnD
 
     queue = deque(tasks)
     suspects: list[Task] = []
+    shared = _SHARED_POOLS[-1] if _SHARED_POOLS else None
     while queue:
-        lost = _drain(new_pool(min(jobs, len(queue))), queue, fn, config, 2 * jobs, on_done)
+        if shared is not None:
+            if jobs not in shared:
+                shared[jobs] = new_pool(jobs)
+            lost, is_open = _drain(shared[jobs], queue, fn, config, 2 * jobs, on_done,
+                                   keep=True)
+            if not is_open:  # it broke and was shut down
+                del shared[jobs]
+        else:
+            lost, _ = _drain(new_pool(min(jobs, len(queue))), queue, fn, config, 2 * jobs,
+                             on_done)
         if lost:
             log.warning("a worker process died; %d trials in flight will be rerun one at a "
                         "time", len(lost))
@@ -250,7 +300,7 @@ def _run_local(tasks: list[Task], fn, config: SimConfig, jobs: int, on_done: OnD
     # a trial in flight when a worker died is rerun alone: if its pool breaks again,
     # that trial is the one that kills its worker
     for task in suspects:
-        if _drain(new_pool(1), deque([task]), fn, config, 1, on_done):
+        if _drain(new_pool(1), deque([task]), fn, config, 1, on_done)[0]:
             row = failed_row(task[1], config, "the worker process died while running this trial")
             on_done(task, (row, 0.0, "local"))
 

@@ -366,6 +366,14 @@ def calibrate_statements(study, *, confirm: int = 2, jobs: int | None = None,
         Also written to ``RUN_DIR/statements/`` (``candidates.csv``,
         ``before_after.csv``, ``proposal.json``).
     """
+    from surrogate.doe import shared_workers
+
+    with shared_workers():
+        return _statements(study, confirm=confirm, jobs=jobs, scheduler=scheduler,
+                           progress=progress, command=command)
+
+
+def _statements(study, *, confirm, jobs, scheduler, progress, command) -> StatementsResult:
     from surrogate.doe import paper_design, read_dataset, run_campaign
     from surrogate.pipeline.trends import CLAIMS, check_trends
     from surrogate.sensitivity.methods import morris_sample, problem_of

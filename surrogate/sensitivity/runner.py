@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from surrogate.doe import shared_workers
 from surrogate.sensitivity.methods import (
     morris_indices,
     morris_sample,
@@ -148,6 +149,12 @@ def run_sensitivity(study, *, jobs: int | None = None, scheduler: str | None = N
     -------
     SensitivityResult
     """
+    with shared_workers():  # one start of the local workers for all the vehicles
+        return _run(study, jobs=jobs, scheduler=scheduler, progress=progress,
+                    command=command, figures=figures)
+
+
+def _run(study, *, jobs, scheduler, progress, command, figures) -> SensitivityResult:
     started = time.perf_counter()
     run_dir = study.run_dir
     (run_dir / "vehicles").mkdir(parents=True, exist_ok=True)
