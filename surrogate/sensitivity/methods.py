@@ -18,6 +18,7 @@ Examples
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -93,9 +94,11 @@ def sobol_indices(problem: dict, Y, *, seed: int = 0, resamples: int = 1000) -> 
     if n < 2 or np.ptp(blocks[keep]) == 0:
         nan = np.full(D, np.nan)
         return {"S1": nan, "S1_conf": nan, "ST": nan, "ST_conf": nan, "n_base": n}
-    r = sobol.analyze(problem, blocks[keep].ravel(), calc_second_order=False,
-                      num_resamples=resamples, conf_level=0.95, seed=seed,
-                      print_to_console=False)
+    with warnings.catch_warnings():  # a share of trials crossed is often constant in parts
+        warnings.filterwarnings("ignore", "Constant values encountered", UserWarning)
+        r = sobol.analyze(problem, blocks[keep].ravel(), calc_second_order=False,
+                          num_resamples=resamples, conf_level=0.95, seed=seed,
+                          print_to_console=False)
     return {"S1": np.asarray(r["S1"], dtype=float), "S1_conf": np.asarray(r["S1_conf"]),
             "ST": np.asarray(r["ST"], dtype=float), "ST_conf": np.asarray(r["ST_conf"]),
             "n_base": n}
