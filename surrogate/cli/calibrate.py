@@ -125,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
 
     ref = read_reference(args.reference, args.metrics)
     base = load_sim_config(args.config)
-    fit = calibrate(ref, args.params, metrics=args.metrics, base=base, jobs=args.jobs or 1,
+    fit = calibrate(ref, args.params, metrics=args.metrics, base=base,
+                    jobs=args.jobs or os.cpu_count() or 1,
                     max_evaluations=args.max_evaluations)
     print(f"{len(ref)} trials x {len(fit.metrics)} metrics, {fit.n_evaluations} evaluations; "
           f"RMS relative residual {fit.rms_start:.3g} -> {fit.rms:.3g}")

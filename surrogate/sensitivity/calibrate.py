@@ -229,6 +229,12 @@ def calibrate(reference: pd.DataFrame, parameters: Sequence[str] = (
     from scipy.optimize import least_squares
 
     base = base or SimConfig()
+    for label, n in (("jobs", jobs), ("max_evaluations", max_evaluations)):
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise InputError(f"{label} must be a positive integer, got {n!r}")
+    if not (isinstance(diff_step, (int, float)) and 0 < diff_step < 0.5):
+        raise InputError(f"diff_step must be in (0, 0.5) (a share of each range), "
+                         f"got {diff_step!r}")
     names = check_names(list(parameters), "parameters")
     ref = check_reference(reference, metrics)
     metrics = ref.attrs["metrics"]
