@@ -14,6 +14,9 @@ from surrogate.sim import simulate_row
 TRUTH = {"mass_kg": 5.0, "cylinder_stroke_m": 0.012, "motor_torque_limit_nm": 1.0}
 # hO (share of wr), vc, c_AV: high and low obstacles, fast and slow, soft and stiff
 TRIALS = [(0.5, 12.0, 0.4), (0.9, 12.0, 0.4), (0.9, 9.0, 6.4), (0.5, 6.0, 0.4)]
+# the metrics a rig measures directly; the apogee and the pitch rate after a
+# tumble make the least-squares landscape rugged (local minima)
+METRICS = ("delta_ec_j", "dxw_max_m", "speed_loss_m_s", "tau_max_nm")
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +33,7 @@ def reference():
 
 
 def test_calibration_recovers_mass_stroke_and_motor_limit_within_their_uncertainty(reference):
-    fit = calibrate(reference, tuple(TRUTH), jobs=2, max_evaluations=40)
+    fit = calibrate(reference, tuple(TRUTH), metrics=METRICS, jobs=2, max_evaluations=40)
     assert fit.rms < 0.5 * fit.rms_start
     for name, true in TRUTH.items():
         err = abs(fit.values[name] - true)
