@@ -4,7 +4,14 @@
 implements exactly (bilinear, clamped, non-finite inputs return the fallback).
 """
 
-from surrogate.export.interp import Quantised, lookup, quantise
+from surrogate.export.interp import (
+    POLICY_CODES,
+    Quantised,
+    lookup,
+    lookup_policy,
+    policy_codes,
+    quantise,
+)
 from surrogate.export.writers import (
     FORMATS,
     JSON_SCHEMA_VERSION,
@@ -17,6 +24,9 @@ from surrogate.export.writers import (
 
 __all__ = [
     "lookup",
+    "lookup_policy",
+    "policy_codes",
+    "POLICY_CODES",
     "quantise",
     "Quantised",
     "FORMATS",

@@ -22,7 +22,8 @@ import numpy as np
 
 from surrogate.errors import InputError
 
-__all__ = ["lookup", "Quantised", "quantise"]
+__all__ = ["lookup", "Quantised", "quantise", "POLICY_CODES", "policy_codes", "policy_fallback",
+           "lookup_policy"]
 
 
 def _locate(bp: np.ndarray, x: np.ndarray):
@@ -100,3 +101,63 @@ def quantise(z) -> Quantised:
     off32, sc32 = float(np.float32(offset)), float(np.float32(scale))
     err = float(np.abs(off32 + sc32 * q.astype(float) - z).max())
     return Quantised(q, sc32, off32, err)
+
+
+#: Integer code of each torque policy in the exports.
+POLICY_CODES = {"constant": 1, "hold-speed": 0}
+
+
+def policy_codes(table) -> np.ndarray:
+    """The torque-policy codes of a table, ``(len(vc), len(ho))`` of int.
+
+    ``torque_policy`` ``"constant"`` -> 1, ``"hold-speed"`` -> 0; a table
+    without the column applies its τ everywhere (all 1).
+    """
+    if "torque_policy" not in table.frame.columns:
+        return np.ones((table.vc_m_s.size, table.ho_m.size), dtype=int)
+    names = table.grid("torque_policy")
+    bad = sorted(set(map(str, np.ravel(names))) - set(POLICY_CODES))
+    if bad:
+        raise InputError(f"table column 'torque_policy' has the value {bad[0]!r}; allowed: "
+                         f"{', '.join(POLICY_CODES)}")
+    return np.vectorize(lambda s: POLICY_CODES[str(s)], otypes=[int])(names)
+
+
+def policy_fallback(table) -> int:
+    """Policy code returned for a non-finite input (the table's fallback, else hold-speed)."""
+    name = table.meta.get("fallback", {}).get("torque_policy", "hold-speed")
+    return POLICY_CODES.get(str(name), 0)
+
+
+def lookup_policy(codes, vc_bp, ho_bp, vc, ho, fallback: int) -> np.ndarray:
+    """Torque-policy code at points ``(vc, ho)``: the nearest breakpoint cell's.
+
+    The semantics of the exported ``<prefix>_policy(ho_m, vc_m_s)`` (in
+    double precision): a non-finite input returns ``fallback``; each input
+    is clamped to its breakpoint range and located as in :func:`lookup`
+    (index ``i``, fraction ``f``); the breakpoint is ``i + 1`` when ``f >=
+    0.5``, else ``i``. The result is ``codes[i_vc][j_ho]`` (1 constant τ,
+    0 hold-speed).
+
+    Examples
+    --------
+    >>> codes = np.array([[1, 0], [0, 1]])
+    >>> lookup_policy(codes, [0.0, 1.0], [0.0, 1.0], [0.2, 0.5, 0.49, 9.0, np.nan],
+    ...               [0.2, 0.5, 0.7, -1.0, 0.0], 0).tolist()
+    [1, 1, 0, 0, 0]
+    """
+    z = np.asarray(codes, dtype=int)
+    vb = np.asarray(vc_bp, dtype=float)
+    hb = np.asarray(ho_bp, dtype=float)
+    if z.shape != (vb.size, hb.size) or vb.size < 2 or hb.size < 2:
+        raise InputError(f"policy table shape {z.shape} must be (len(vc_bp), len(ho_bp)) "
+                         "with at least 2 breakpoints each")
+    x, y = np.broadcast_arrays(np.asarray(vc, dtype=float), np.asarray(ho, dtype=float))
+    bad = ~(np.isfinite(x) & np.isfinite(y))
+    xs = np.clip(np.where(bad, vb[0], x), vb[0], vb[-1])
+    ys = np.clip(np.where(bad, hb[0], y), hb[0], hb[-1])
+    i, u = _locate(vb, xs)
+    j, v = _locate(hb, ys)
+    i = i + (u >= 0.5)
+    j = j + (v >= 0.5)
+    return np.where(bad, int(fallback), z[i, j]).astype(int)

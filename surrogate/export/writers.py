@@ -14,7 +14,7 @@ import numpy as np
 
 from surrogate import __version__
 from surrogate.errors import InputError
-from surrogate.export.interp import quantise
+from surrogate.export.interp import POLICY_CODES, policy_codes, policy_fallback, quantise
 from surrogate.optimise.fits import _atomic_write_text
 
 __all__ = ["FORMATS", "write_csv", "write_json", "write_c", "write_dcm", "export_table",
@@ -73,7 +73,19 @@ def write_csv(table, out: Path) -> list[Path]:
         p = out / f"crossing_{name}.csv"
         _atomic_write_text(p, "\n".join(lines) + "\n")
         paths.append(p)
+    paths.append(_write_policy_csv(table, out))
     return paths
+
+
+def _write_policy_csv(table, out: Path) -> Path:
+    """``crossing_policy.csv``: the torque-policy codes (1 constant tau, 0 hold-speed)."""
+    z = policy_codes(table)
+    lines = ["vc_m_s\\ho_m," + ",".join(f"{h:.17g}" for h in table.ho_m)]
+    for v, row in zip(table.vc_m_s, z, strict=True):
+        lines.append(f"{v:.17g}," + ",".join(str(int(x)) for x in row))
+    p = out / "crossing_policy.csv"
+    _atomic_write_text(p, "\n".join(lines) + "\n")
+    return p
 
 
 def table_dict(table) -> dict:
@@ -94,7 +106,21 @@ def table_dict(table) -> dict:
         "units": {"vc_m_s": "m/s", "ho_m": "m", "cav_ns_mm": "N s/mm", "tau_nm": "N m"},
         "fallback": {"cav_ns_mm": cav_fb, "tau_nm": tau_fb},
         "provenance": _provenance(table),
+        **_policy_json(table),
     }
+
+
+def _policy_json(table) -> dict:
+    """The torque policy of the JSON export: names per cell, their codes, the fallback."""
+    codes = policy_codes(table)
+    names = {v: k for k, v in POLICY_CODES.items()}
+    fb = policy_fallback(table)
+    return {"torque_policy": {
+        "values": [[names[int(c)] for c in row] for row in codes],
+        "encoding": dict(POLICY_CODES),
+        "lookup": "nearest breakpoint (after clamping); tau_nm applies where 'constant'",
+        "fallback": names[fb],
+    }}
 
 
 def write_json(table, out: Path) -> list[Path]:
@@ -203,7 +229,7 @@ float {P}_tau(float vc_m_s, float ho_m);
 /* The same lookups on the int16 tables. */
 float {P}_cav_fixed(float vc_m_s, float ho_m);
 float {P}_tau_fixed(float vc_m_s, float ho_m);
-
+{_policy_c_header(table, P, U)}
 #ifdef __cplusplus
 }}
 #endif
@@ -328,8 +354,86 @@ float {P}_tau_fixed(float vc_m_s, float ho_m)
     }}
     return {P}_lookup_q({P}_tau_q16, {U}_TAU_Q_SCALE, {U}_TAU_Q_OFFSET, vc_m_s, ho_m);
 }}
-"""
+""" + _policy_c_source(table, P, U)
     return h, c
+
+
+def _cd(x) -> str:
+    """A C double literal that reads back as ``x`` exactly."""
+    if not np.isfinite(x):
+        raise InputError(f"cannot write the non-finite value {x} into C")
+    s = f"{float(x):.17g}"
+    return s if any(ch in s for ch in ".en") else s + ".0"
+
+
+def _policy_c_header(table, P, U) -> str:
+    fb = policy_fallback(table)
+    return f"""
+/*
+ * Torque policy ({P}_policy): 1 = {U}_POLICY_CONSTANT, apply the constant wheel
+ * torque {P}_tau(vc, hO) from t1 to t2; 0 = {U}_POLICY_HOLD_SPEED, the drive
+ * holds the speed. The value of the nearest breakpoint cell (in double
+ * precision; inputs clamped; a fraction >= 0.5 goes to the upper breakpoint);
+ * a non-finite input returns {U}_POLICY_FALLBACK. Note the argument order.
+ */
+#define {U}_POLICY_CONSTANT 1
+#define {U}_POLICY_HOLD_SPEED 0
+#define {U}_POLICY_FALLBACK {fb}
+extern const double {P}_vc_bp_d[{U}_N_VC];
+extern const double {P}_ho_bp_d[{U}_N_HO];
+extern const unsigned char {P}_policy_table[{U}_N_VC][{U}_N_HO];
+int {P}_policy(double ho_m, double vc_m_s);
+"""
+
+
+def _policy_c_source(table, P, U) -> str:
+    codes = policy_codes(table)
+    return f"""
+const double {P}_vc_bp_d[{U}_N_VC] = {{
+{_vec(table.vc_m_s, _cd, per_line=4)}
+}};
+
+const double {P}_ho_bp_d[{U}_N_HO] = {{
+{_vec(table.ho_m, _cd, per_line=4)}
+}};
+
+const unsigned char {P}_policy_table[{U}_N_VC][{U}_N_HO] = {{
+{_rows(codes, lambda b: f"{int(b)}u", per_line=16)}
+}};
+
+/* Index of the nearest breakpoint of a finite x (clamped). */
+static unsigned {P}_nearest(const double *bp, unsigned n, double x)
+{{
+    unsigned lo = 0u;
+    unsigned hi = n - 1u;
+    double frac;
+    if (x <= bp[0]) {{
+        return 0u;
+    }}
+    if (x >= bp[n - 1u]) {{
+        return n - 1u;
+    }}
+    while (hi - lo > 1u) {{ /* invariant: bp[lo] <= x < bp[hi] */
+        unsigned mid = lo + (hi - lo) / 2u;
+        if (bp[mid] <= x) {{
+            lo = mid;
+        }} else {{
+            hi = mid;
+        }}
+    }}
+    frac = (x - bp[lo]) / (bp[lo + 1u] - bp[lo]);
+    return frac >= 0.5 ? lo + 1u : lo;
+}}
+
+int {P}_policy(double ho_m, double vc_m_s)
+{{
+    if (!isfinite(vc_m_s) || !isfinite(ho_m)) {{
+        return {U}_POLICY_FALLBACK;
+    }}
+    return (int){P}_policy_table[{P}_nearest({P}_vc_bp_d, {U}_N_VC, vc_m_s)]
+                                [{P}_nearest({P}_ho_bp_d, {U}_N_HO, ho_m)];
+}}
+"""
 
 
 def write_c(table, out: Path, prefix: str = "crossing") -> list[Path]:
@@ -381,13 +485,29 @@ def dcm_text(table, prefix: str = "crossing") -> str:
             L.append(f"   ST/Y   {_dcm_num(h)}")
             L += _dcm_lines("WERT", z[:, j])
         L += ["END", ""]
+    L += _policy_dcm(table, prefix)
     for name, lang, unit, val in (
         (f"{prefix}_cav_fallback", "c_AV returned for a non-finite input", "N s/mm", cav_fb),
         (f"{prefix}_tau_fallback", "tau returned for a non-finite input", "N m", tau_fb),
+        (f"{prefix}_policy_fallback", "torque policy returned for a non-finite input "
+         "(1 constant tau, 0 hold-speed)", "-", policy_fallback(table)),
     ):
         L += [f"FESTWERT {name}", f'   LANGNAME "{lang}"', f'   EINHEIT_W "{unit}"',
               f"   WERT {_dcm_num(val)}", "END", ""]
     return "\n".join(L)
+
+
+def _policy_dcm(table, prefix: str) -> list:
+    z = policy_codes(table)
+    L = [f"KENNFELD {prefix}_policy {table.vc_m_s.size} {table.ho_m.size}",
+         '   LANGNAME "Torque policy: 1 constant tau from t1 to t2, 0 hold-speed; nearest '
+         'breakpoint"',
+         '   EINHEIT_X "m/s"', '   EINHEIT_Y "m"', '   EINHEIT_W "-"']
+    L += _dcm_lines("ST/X", table.vc_m_s)
+    for j, h in enumerate(table.ho_m):
+        L.append(f"   ST/Y   {_dcm_num(h)}")
+        L += _dcm_lines("WERT", z[:, j])
+    return L + ["END", ""]
 
 
 def write_dcm(table, out: Path, prefix: str = "crossing") -> list[Path]:

@@ -155,7 +155,8 @@ class ConstraintConfig:
         None, doc="Travel limit; default the fits' dxw_limit_m (8/3 dL).", range=(0.0, None)
     )
     margin: str = spec(
-        "none", doc="'prediction': use the upper prediction bound instead of the prediction.",
+        "prediction", doc="'prediction' (default): keep the upper prediction bound (at "
+        "level) under the limit; 'none': the prediction itself.",
         choices=("none", "prediction"),
     )
     level: float = spec(0.95, doc="Level of the prediction bound.", range=(0.5, 0.9999))
@@ -163,6 +164,15 @@ class ConstraintConfig:
     margin_points: int = spec(
         65, doc="Points over the damper range at which the prediction bound is sampled.",
         range=(2, 100000),
+    )
+    p_cross_min: float = spec(
+        0.95, doc="With outcome classifiers in the fits: least admissible probability that "
+        "the vehicle crosses.", range=(0.0, 1.0),
+    )
+    p_tip_max: float = spec(
+        0.2, doc="With outcome classifiers in the fits: largest admissible probability that "
+        "the vehicle tips over (Table 1's trials tip over in 40-68 % of the trials of a "
+        "height, so a tighter bound leaves most cells at the fallback).", range=(0.0, 1.0),
     )
 
 

@@ -304,7 +304,7 @@ def _paper_like_models(levels_frac):
     }
 
 
-def demo_fits(torque_factor: bool = False, residual_sd: bool = False) -> PolynomialFits:
+def demo_fits(torque_factor: bool = False, residual_sd: bool = True) -> PolynomialFits:
     """Illustrative fits with the paper's term structure (not fitted to data).
 
     ΔEc is poly21, the pitch rate poly32, CDWO poly23 and Δx_w poly22 in

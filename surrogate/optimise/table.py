@@ -1,5 +1,9 @@
 """Optimal lookup tables of c_AV and τ over vc x hO.
 
+With torque-aware fits and outcome classifiers the table holds a torque
+policy per cell (column ``torque_policy``: ``"constant"`` or
+``"hold-speed"``; see :mod:`surrogate.optimise.policy`).
+
 :func:`optimise_table` builds every cell's :class:`~surrogate.optimise.problem.CellProblem`
 from the fits, solves it with the configured method and assembles a
 :class:`CrossingTable`: one row per cell with the chosen c_AV and τ, the
@@ -159,6 +163,12 @@ def read_table(path) -> CrossingTable:
         df["feasible"] = df["feasible"].astype(str).str.lower().isin(["true", "1"])
     else:
         df["feasible"] = True
+    if "torque_policy" in df.columns:
+        bad = sorted(set(df["torque_policy"].astype(str)) - {"constant", "hold-speed"})
+        if bad:
+            raise InputError(f"{path}: column 'torque_policy' has the value {bad[0]!r}; "
+                             "allowed: constant, hold-speed")
+
     meta_path = path.with_suffix(".meta.json")
     meta = {}
     if meta_path.exists():
@@ -338,6 +348,10 @@ def optimise_table(fits, config: OptimiseConfig | None = None) -> CrossingTable:
     t0 = time.perf_counter()
     cfg = config or OptimiseConfig()
     st = _Setup(fits, cfg)
+    from surrogate.optimise.policy import has_policies, optimise_policy_table
+
+    if has_policies(fits):
+        return optimise_policy_table(fits, cfg, st)
     vc, ho = cfg.grid.vc, cfg.grid.ho
     st.check_grid(vc, ho)
     probs = [st.problems(h, vc) for h in ho]  # [j_ho][i_vc]

@@ -103,6 +103,7 @@ def _doe_run(ctx):
     options = _doe_options(ctx)
     config = _sim_config_file(ctx)
     runs = [("dataset", s.doe.design)] + ([("heldout", s.doe.heldout)] if s.doe.heldout else [])
+    runs += [("campaign", s.doe.campaign)] if s.doe.campaign else []
     results = []
     for name, ref in runs:
         design, out = s.resolve(ref), ctx.path("doe", f"{name}.csv")
@@ -119,6 +120,7 @@ def _doe_key_options(ctx):
         return ref if not ref or ref in _named_designs() else "file"
 
     return {"design": design(s.doe.design), "heldout": design(s.doe.heldout),
+            **({"campaign": design(s.doe.campaign)} if s.doe.campaign else {}),
             "simulator": bool(s.simulator)}
 
 
@@ -131,7 +133,7 @@ def _named_designs():
 def _doe_inputs(ctx):
     s = ctx.study
     files = {"config/simulator.toml": ctx.path("config", "simulator.toml")}
-    for key in ("design", "heldout"):
+    for key in ("design", "heldout", "campaign"):
         ref = getattr(s.doe, key)
         if ref and ref not in _named_designs() and Path(s.resolve(ref)).is_file():
             files[f"doe.{key}"] = Path(s.resolve(ref))
@@ -142,7 +144,22 @@ def _doe_outputs(ctx):
     out = [ctx.path("doe", "dataset.csv")]
     if ctx.study.doe.heldout:
         out.append(ctx.path("doe", "heldout.csv"))
+    if ctx.study.doe.campaign:
+        out.append(ctx.path("doe", "campaign.csv"))
     return out
+
+
+def _fit_data(ctx):
+    """The fitted trials: the design's, and the torque campaign's when there is one."""
+    data = ctx.path("doe", "dataset.csv")
+    if not ctx.study.doe.campaign:
+        return data
+    import pandas as pd
+
+    from surrogate.surfaces.dataset import read_dataset
+
+    return pd.concat([read_dataset(data), read_dataset(ctx.path("doe", "campaign.csv"))],
+                     ignore_index=True)
 
 
 def _fit_options(ctx):
@@ -156,7 +173,7 @@ def _fit_run(ctx):
     from surrogate.stages import fit_dataset
 
     heldout = ctx.path("doe", "heldout.csv") if ctx.study.doe.heldout else None
-    return fit_dataset(ctx.path("doe", "dataset.csv"), _fit_options(ctx),
+    return fit_dataset(_fit_data(ctx), _fit_options(ctx),
                        out=ctx.path("fit", "fits.json"), figures=ctx.path("fit", "figures"),
                        heldout=heldout, validation_out=ctx.path("fit", "validation.csv"))
 
@@ -231,7 +248,8 @@ STAGES = (
     Stage("doe", _doe_run, _doe_key_options, _doe_inputs, _doe_outputs),
     Stage("fit", _fit_run, lambda c: _fit_options(c).to_dict(),
           lambda c: _files(c, "doe/dataset.csv",
-                           *(["doe/heldout.csv"] if c.study.doe.heldout else [])),
+                           *(["doe/heldout.csv"] if c.study.doe.heldout else []),
+                           *(["doe/campaign.csv"] if c.study.doe.campaign else [])),
           _fit_outputs),
     Stage("optimise", _optimise_run, lambda c: {},
           lambda c: _files(c, "fit/fits.json", "config/optimise.toml"),

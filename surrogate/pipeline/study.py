@@ -9,6 +9,7 @@ A study names its run directory and gives one table per stage::
     [doe]
     design = "paper"                # a named design or a design TOML (relative to this file)
     heldout = "designs/heldout.toml"  # optional held-out design for validation
+    campaign = "designs/torque_campaign.toml"  # optional torque campaign, fitted too
 
     [simulator]                     # SimConfig overrides: [simulator.vehicle] ...
     [fit]                           # surrogate fit options
@@ -43,6 +44,9 @@ class StudySection:
 class DoeSection:
     design: str = spec("paper", doc="A named design (paper) or a design TOML file.")
     heldout: str = spec("", doc="Optional held-out design TOML, simulated for validation.")
+    campaign: str = spec("", doc="Optional torque campaign (design TOML): its trials are "
+                                 "fitted together with the design's (torque-aware models, "
+                                 "outcome classifiers, a torque policy per cell).")
 
 
 @dataclass(frozen=True)
@@ -156,7 +160,7 @@ def load_study(path: str | Path) -> Study:
         except InputError as exc:  # checks made in __post_init__ do not know the file
             msg = str(exc)
             raise InputError(msg if msg.startswith(str(p)) else f"{p} [{table}]: {msg}") from None
-    for key in ("design", "heldout"):
+    for key in ("design", "heldout", "campaign"):
         ref = getattr(study.doe, key)
         if ref and ref not in _named_designs() and not Path(study.resolve(ref)).is_file():
             raise InputError(f"{p}: doe.{key} = {ref!r} is neither a named design "

@@ -11,15 +11,21 @@ metric                        variables                   model
 ``pitch_rate_t2_rad_s``       vc_m_s, cav_ns_mm           poly32 (eq. 3)
 ``cdwo_s``                    vc_m_s, cav_ns_mm           poly23 (eq. 4)
 ``dxw_max_m``                 vc_m_s, cav_ns_mm           best CV of poly11..poly33
-``pitch_rate_t2_rad_s@tau``   vc_m_s, cav_ns_mm, tau_nm   poly321
+``landing_pitch_deg``         vc_m_s, cav_ns_mm           best CV (if present)
+``<metric>@tau``              vc_m_s, cav_ns_mm, tau_nm   poly321 (pitch), CV
 ============================  ==========================  =================
 
-The torque-aware pitch rate is fitted only when the data has a torque
-factor (constant-torque trials at two or more torques); its ``tau_nm`` is
-the mean wheel torque applied over ``[t1, t2]`` (column ``tau_mean_nm``) and
-it uses every ``"ok"`` trial. When the data has a torque factor the
-two-variable models use the hold-speed trials only (the paper's protocol),
-if there are any.
+When the data has a torque factor (constant-torque trials at two or more
+torques) every metric is also fitted as a torque-aware ``<metric>@tau``
+model: the pitch rate with the reference form poly321, the others with the
+best cross-validated candidate of poly111..poly331. Its ``tau_nm`` is the
+mean wheel torque applied over ``[t1, t2]`` (column ``tau_mean_nm``) and it
+uses every ``"ok"`` trial of its height (a hold-speed trial is a point at its
+mean torque: at the highest obstacles few constant-torque trials cross). The two-variable models then use the hold-speed trials
+only (the paper's protocol), if there are any: they are the hold-speed
+policy's surfaces. ``nonnegative`` constrains the two-variable models only.
+``landing_pitch_deg`` is fitted when the dataset has the
+column, on the trials that landed (finite value).
 """
 
 from __future__ import annotations
@@ -50,6 +56,11 @@ __all__ = [
     "TAU_METRIC",
     "VARIABLES",
     "TAU_VARIABLES",
+    "OPTIONAL_METRICS",
+    "TAU_SUFFIX",
+    "tau_metric",
+    "base_metric",
+    "is_tau_metric",
     "DEFAULT_MODELS",
     "CV_CHOICE",
     "read_dataset",
@@ -62,6 +73,10 @@ logger = logging.getLogger(__name__)
 
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m")
 TAU_METRIC = "pitch_rate_t2_rad_s@tau"
+#: Metrics fitted when the dataset has their column (trials with NaN skipped).
+OPTIONAL_METRICS = ("landing_pitch_deg",)
+#: Suffix of a torque-aware model's name.
+TAU_SUFFIX = "@tau"
 VARIABLES = ("vc_m_s", "cav_ns_mm")
 TAU_VARIABLES = ("vc_m_s", "cav_ns_mm", "tau_nm")
 TAU_DATA_COLUMN = "tau_mean_nm"
@@ -73,6 +88,9 @@ DEFAULT_MODELS = {
     "cdwo_s": "poly23",
     "dxw_max_m": CV_CHOICE,
     TAU_METRIC: "poly321",
+    "landing_pitch_deg": CV_CHOICE,
+    **{m + "@tau": CV_CHOICE for m in ("delta_ec_j", "cdwo_s", "dxw_max_m",
+                                       "landing_pitch_deg")},
 }
 #: The paper's (or, for the tau model, our default) form of each metric.
 REFERENCE_MODELS = {
@@ -82,6 +100,21 @@ REFERENCE_MODELS = {
     TAU_METRIC: "poly321",
 }
 _LEVEL_DECIMALS = 9
+
+
+def tau_metric(metric: str) -> str:
+    """Name of the torque-aware model of ``metric``."""
+    return metric if metric.endswith(TAU_SUFFIX) else metric + TAU_SUFFIX
+
+
+def base_metric(metric: str) -> str:
+    """The dataset column a (torque-aware or not) model predicts."""
+    return metric.split("@")[0]
+
+
+def is_tau_metric(metric: str) -> bool:
+    """Whether ``metric`` is a torque-aware model (variables vc, c_AV, tau)."""
+    return metric.endswith(TAU_SUFFIX)
 
 
 def read_dataset(path) -> pd.DataFrame:
@@ -130,16 +163,21 @@ class PreparedData:
     def rows_for(self, metric: str, ho_m: float) -> pd.DataFrame:
         """The trials a metric is fitted on at one height."""
         at = self.ok[self.ok.level_m == ho_m]
-        if metric == TAU_METRIC or not self.has_torque_factor:
-            return at
-        hold = at[at.torque_policy == "hold-speed"]
-        return hold if len(hold) else at
+        col = base_metric(metric)
+        if is_tau_metric(metric):
+            frame = at
+        elif not self.has_torque_factor:
+            frame = at
+        else:
+            hold = at[at.torque_policy.astype(str) == "hold-speed"]
+            frame = hold if len(hold) else at
+        return frame[np.isfinite(frame[col].to_numpy(dtype=float))]
 
     def design(self, metric: str, frame: pd.DataFrame):
         """``(X, y)`` of a metric on some trials (X with column names)."""
-        if metric == TAU_METRIC:
+        if is_tau_metric(metric):
             X = frame[["vc_m_s", "cav_ns_mm", TAU_DATA_COLUMN]]
-            y = frame["pitch_rate_t2_rad_s"]
+            y = frame[base_metric(metric)]
         else:
             X = frame[list(VARIABLES)]
             y = frame[metric]
@@ -213,6 +251,11 @@ def prepare_dataset(df: pd.DataFrame, metrics=METRICS) -> PreparedData:
             f"column dxw_limit_m must hold one value (8/3 dL) in every row, got "
             f"{limits.size} distinct values ({', '.join(f'{v:g}' for v in limits[:3])})"
         )
+    optional = tuple(m for m in OPTIONAL_METRICS
+                     if m in ok.columns and m not in metrics
+                     and np.isfinite(pd.to_numeric(ok[m], errors="coerce")).sum() > 0)
+    for m in optional:
+        ok[m] = pd.to_numeric(ok[m], errors="coerce")
     ok["level_m"] = ok["ho_m"].round(_LEVEL_DECIMALS)
     levels = np.sort(ok["level_m"].unique())
     ex_levels = pd.to_numeric(excluded_rows["ho_m"], errors="coerce").round(_LEVEL_DECIMALS)
@@ -224,7 +267,8 @@ def prepare_dataset(df: pd.DataFrame, metrics=METRICS) -> PreparedData:
         ho_levels_m=levels,
         has_torque_factor=bool(has_torque),
         dxw_limit_m=float(limits[0]),
-        metrics=metrics + ((TAU_METRIC,) if has_torque else ()),
+        metrics=metrics + optional + (
+            tuple(tau_metric(m) for m in metrics + optional) if has_torque else ()),
     )
 
 
@@ -236,7 +280,7 @@ def _fit_one(data, metric, h, model, *, splits, normalize, robust, nonnegative, 
         model,
         normalize=normalize,
         robust=robust,
-        prediction_min=0.0 if metric.split("@")[0] in nonnegative else None,
+        prediction_min=0.0 if metric in nonnegative else None,
     )
     try:
         est.fit(X, y)
@@ -255,8 +299,9 @@ def _fit_one(data, metric, h, model, *, splits, normalize, robust, nonnegative, 
         logger.warning("%s: cv_rmse is undefined (%s)", where, exc)
         cv = float("nan")
     low, high = est.confint(0.95)
-    variables = TAU_VARIABLES if metric == TAU_METRIC else VARIABLES
-    prefix = {"delta_ec_j": "e", "pitch_rate_t2_rad_s": "p", "cdwo_s": "d"}.get(metric, "p")
+    variables = TAU_VARIABLES if is_tau_metric(metric) else VARIABLES
+    prefix = {"delta_ec_j": "e", "pitch_rate_t2_rad_s": "p", "cdwo_s": "d"}.get(
+        base_metric(metric), "p")
     names = est.terms_.with_prefix(prefix).names
     options = {"normalize": bool(normalize), "robust": robust,
                "prediction_min": est.prediction_min}
@@ -320,7 +365,7 @@ def fit_levels(data: PreparedData, *, seed=0, cv_folds=5, models=None, normalize
             except InputError as exc:
                 raise InputError(f"{metric} at ho_m = {h:g} m: {exc}") from None
             model = chosen[metric]
-            candidates = TAU_CANDIDATE_MODELS if metric == TAU_METRIC else CANDIDATE_MODELS
+            candidates = TAU_CANDIDATE_MODELS if is_tau_metric(metric) else CANDIDATE_MODELS
             scores = {}
             if select or model == CV_CHOICE:
                 scores = compare_models(X, y, candidates, splits=splits, gp=gp, seed=seed)

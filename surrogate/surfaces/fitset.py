@@ -25,13 +25,16 @@ from surrogate.surfaces.between import (
 )
 from surrogate.surfaces.dataset import (
     METRICS,
+    OPTIONAL_METRICS,
     REFERENCE_MODELS,
     TAU_DATA_COLUMN,
     TAU_METRIC,
     TAU_VARIABLES,
     VARIABLES,
     fit_levels,
+    is_tau_metric,
     prepare_dataset,
+    tau_metric,
 )
 from surrogate.surfaces.record import SurfaceFit
 from surrogate.surfaces.selection import best_model
@@ -40,8 +43,10 @@ from surrogate.surfaces.terms import TermSet, evaluate_polynomial
 __all__ = ["FitSet"]
 
 logger = logging.getLogger(__name__)
+PITCH_BASE = "pitch_rate_t2_rad_s"
 
-_METRIC_ORDER = (*METRICS, TAU_METRIC)
+_METRIC_ORDER = (*METRICS, *OPTIONAL_METRICS, TAU_METRIC,
+                 *(tau_metric(m) for m in (*METRICS, *OPTIONAL_METRICS) if m != PITCH_BASE))
 
 
 def _num(x):
@@ -80,7 +85,9 @@ class FitSet:
     (1,)
     """
 
-    def __init__(self, fits, *, dxw_limit_m, design_box, has_torque_factor, info=None):
+    def __init__(self, fits, *, dxw_limit_m, design_box, has_torque_factor, info=None,
+                 outcomes=()):
+        self._outcomes = {(o.outcome, o.policy, float(o.ho_m)): o for o in outcomes}
         self._fits = {}
         for f in fits:
             self._fits[(f.metric, float(f.ho_m))] = f
@@ -170,8 +177,11 @@ class FitSet:
                 "gp": bool(gp),
             },
         }
+        from surrogate.surfaces.outcomes import fit_outcomes
+
+        outcomes = fit_outcomes(df, seed=seed, cv_folds=cv_folds, decimals=9)
         fs = cls(fits, dxw_limit_m=data.dxw_limit_m, design_box=box,
-                 has_torque_factor=data.has_torque_factor, info=info)
+                 has_torque_factor=data.has_torque_factor, info=info, outcomes=outcomes)
         loho = leave_one_height_out(fs, frames)
         fs.info["between_heights"] = {
             "scheme": SCHEME,
@@ -240,7 +250,7 @@ class FitSet:
     def variables(self, metric: str) -> tuple:
         """Input variables of ``metric``, in the order of the exponent columns."""
         self._check_metric(metric)
-        return TAU_VARIABLES if metric == TAU_METRIC else VARIABLES
+        return TAU_VARIABLES if is_tau_metric(metric) else VARIABLES
 
     def entry(self, metric: str, ho_m: float) -> SurfaceFit:
         """The fit of ``metric`` at a fitted height (InputError otherwise)."""
@@ -322,6 +332,40 @@ class FitSet:
         lo_b, hi_b = self._fits[(metric, float(self._levels[b]))].predict_interval(X, level, kind)
         return (1 - lam) * lo_a + lam * lo_b, (1 - lam) * hi_a + lam * hi_b
 
+    # ------------------------------------------------------------- outcomes
+    @property
+    def outcomes(self) -> tuple:
+        """The outcome classifiers (:class:`~surrogate.surfaces.outcomes.OutcomeModel`)."""
+        return tuple(self._outcomes[k] for k in sorted(self._outcomes))
+
+    def has_outcome(self, outcome: str, policy: str) -> bool:
+        """Whether ``P(outcome)`` of ``policy`` is fitted at every height."""
+        return all((outcome, policy, float(h)) in self._outcomes for h in self._levels)
+
+    def probability(self, outcome: str, policy: str, ho_m: float, X) -> np.ndarray:
+        """``P(outcome)`` of ``policy`` at ``ho_m`` for the rows of ``X``.
+
+        Between two fitted heights the probabilities of the two are
+        interpolated linearly in ``hO``.
+        """
+        if not self.has_outcome(outcome, policy):
+            raise InputError(f"fits have no classifier of {outcome!r} for the {policy} "
+                             "policy at every height; refit with 'surrogate fit' on data "
+                             "with that policy")
+        a, b, lam = bracket(self._levels, ho_m)
+        pa = self._outcomes[(outcome, policy, float(self._levels[a]))].predict_proba(X)
+        if a == b:
+            return pa
+        pb = self._outcomes[(outcome, policy, float(self._levels[b]))].predict_proba(X)
+        return (1 - lam) * pa + lam * pb
+
+    def outcome_table(self) -> pd.DataFrame:
+        """One row per outcome classifier: kind, counts, CV log-loss and Brier score."""
+        cols = ["outcome", "policy", "ho_m", "kind", "n", "n_positive", "cv_folds",
+                "cv_log_loss", "cv_brier"]
+        return pd.DataFrame([{c: getattr(o, c) for c in cols} for o in self.outcomes],
+                            columns=cols)
+
     # --------------------------------------------------------------- tables
     def table(self) -> pd.DataFrame:
         """One row per fit: metric, height, model, n, statistics."""
@@ -391,6 +435,7 @@ class FitSet:
             "info": self.info,
             "selection": {"rows": self._selection_rows()},
             "fits": [f.to_dict() for f in self.entries],
+            "outcomes": [o.to_dict() for o in self.outcomes],
         }
 
     def _selection_rows(self) -> list:
@@ -413,14 +458,18 @@ class FitSet:
     @classmethod
     def from_dict(cls, payload: dict) -> FitSet:
         """Inverse of :meth:`to_dict`."""
+        from surrogate.surfaces.outcomes import OutcomeModel
+
         try:
             fits = [SurfaceFit.from_dict(d) for d in payload["fits"]]
+            outcomes = [OutcomeModel.from_dict(d) for d in payload.get("outcomes", [])]
             return cls(
                 fits,
                 dxw_limit_m=payload["dxw_limit_m"],
                 design_box={k: tuple(v) for k, v in payload["design_box"].items()},
                 has_torque_factor=payload["has_torque_factor"],
                 info=payload.get("info", {}),
+                outcomes=outcomes,
             )
         except (KeyError, TypeError, ValueError) as exc:
             if isinstance(exc, InputError):

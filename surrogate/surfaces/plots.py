@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from surrogate.surfaces.dataset import TAU_METRIC
+from surrogate.surfaces.dataset import TAU_METRIC, is_tau_metric
 from surrogate.surfaces.validation import frame_predictions
 
 __all__ = ["plot_surfaces", "plot_parity", "plot_residuals", "write_figures", "figure_paths",
@@ -56,7 +56,7 @@ def plot_surfaces(fitset, df, metric: str, fig: Figure | None = None, grid: int 
     V, C = np.meshgrid(vc, cav)
     colours = _height_colours(fitset.ho_levels_m)
     extra = []
-    if metric == TAU_METRIC:
+    if is_tau_metric(metric):
         extra = [np.full(V.size, 0.5 * sum(box["tau_nm"]))]
     pred = frame_predictions(fitset, df, metric)
     for h in fitset.ho_levels_m:

@@ -111,7 +111,7 @@ def synthetic_dataset(
     --------
     >>> df = synthetic_dataset()
     >>> df.shape
-    (125, 25)
+    (125, 31)
     >>> sorted(df.status.unique())
     ['ok']
     """
@@ -161,6 +161,13 @@ def synthetic_dataset(
     df["apogee_m"] = df.ho_m + 0.01 * df.vc_m_s
     df["tau_max_nm"] = tau_mean * 1.5
     df["tau_mean_nm"] = tau_mean
+    df["t2_contact_s"] = df.t2_s
+    # no landing is modelled: the landing columns are empty (NaN / False)
+    df["landing_s"] = df.t3_s
+    df["airborne_s"] = df.t3_s - df.t2_s
+    df["landing_pitch_deg"] = np.nan
+    df["max_abs_pitch_deg"] = np.nan
+    df["lands_on_wheels"] = True
     df["n_steps"] = 20000
     if n_failed:
         bad = rng.choice(n, size=n_failed, replace=False)

@@ -26,7 +26,7 @@ import pandas as pd
 
 from surrogate.errors import InputError
 from surrogate.surfaces.between import bracket
-from surrogate.surfaces.dataset import TAU_DATA_COLUMN, TAU_METRIC
+from surrogate.surfaces.dataset import TAU_DATA_COLUMN, base_metric, is_tau_metric
 
 __all__ = ["frame_predictions", "validate_heldout", "VALIDATION_COLUMNS"]
 
@@ -36,8 +36,8 @@ VALIDATION_COLUMNS = (
 
 
 def _data_columns(metric: str):
-    if metric == TAU_METRIC:
-        return ["vc_m_s", "cav_ns_mm", TAU_DATA_COLUMN], "pitch_rate_t2_rad_s"
+    if is_tau_metric(metric):
+        return ["vc_m_s", "cav_ns_mm", TAU_DATA_COLUMN], base_metric(metric)
     return ["vc_m_s", "cav_ns_mm"], metric
 
 
@@ -66,9 +66,13 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str):
     lo, hi = fitset.ho_levels_m[0], fitset.ho_levels_m[-1]
     ho = pd.to_numeric(rows["ho_m"], errors="coerce")
     rows = rows[(ho >= lo - 1e-9) & (ho <= hi + 1e-9)]
-    if metric != TAU_METRIC and fitset.has_torque_factor and "torque_policy" in rows.columns:
+    if is_tau_metric(metric):
+        pass  # every trial, at its mean torque
+    elif fitset.has_torque_factor and "torque_policy" in rows.columns:
         hold = rows[rows["torque_policy"].astype(str) == "hold-speed"]
         rows = hold if len(hold) else rows
+    if base_metric(metric) == "landing_pitch_deg":  # trials that did not land have none
+        rows = rows[np.isfinite(pd.to_numeric(rows[target], errors="coerce"))]
     out = pd.DataFrame(index=rows.index, columns=["ho_m", "y", "yhat", "low", "high"],
                        dtype=float)
     out["ho_m"] = rows["ho_m"].astype(float)

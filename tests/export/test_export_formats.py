@@ -60,7 +60,9 @@ def test_dcm_maps_read_back(paper_table, tmp_path):
         assert np.allclose(m["y"], paper_table.ho_m)
         w = np.array(m["w"]).T  # rows X (vc), columns Y (hO)
         assert np.allclose(w, paper_table.grid(col), rtol=1e-8)
-    assert text.count("FESTWERT") == 2
+    assert text.count("FESTWERT") == 3  # c_AV, tau and torque-policy fallbacks
+    pol = maps["xing_policy"]
+    assert np.array_equal(np.array(pol["w"]).T, np.ones((25, 16)))  # no policy column: tau
 
 
 def test_csv_matrices(paper_table, tmp_path):

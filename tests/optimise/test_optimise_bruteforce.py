@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from optimise_fakefits import random_fits
 
-from surrogate.optimise.config import OptimiseConfig
+from surrogate.optimise.config import ConstraintConfig, OptimiseConfig
 from surrogate.optimise.fits import demo_fits
 from surrogate.optimise.methods import (
     AchievementScalarisation,
@@ -189,7 +189,7 @@ def _paper_data_fits():
 
 @pytest.mark.parametrize("name", ["weighted_sum", "asf", "pitch_only"])
 def test_fits_of_the_paper_campaign_beat_brute_force(name):
-    cells = cell_problems(_paper_data_fits(), OptimiseConfig())
+    cells = cell_problems(_paper_data_fits(), OptimiseConfig(constraint=ConstraintConfig(margin="none")))
     n = 0
     for row in cells:
         for p in row:

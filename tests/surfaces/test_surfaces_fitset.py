@@ -42,7 +42,9 @@ def torque_fitset():
 @dataset_param()
 def test_contract_attributes(fitsets, dataset_name):
     df, fs = fitsets(dataset_name)
-    assert fs.metrics == METRICS
+    # the simulator's data also has the landing pitch (an optional metric)
+    assert fs.metrics[:len(METRICS)] == METRICS
+    assert set(fs.metrics[len(METRICS):]) <= {"landing_pitch_deg"}
     levels = np.sort(df.ho_m.round(9).unique())
     np.testing.assert_array_equal(fs.ho_levels_m, levels)
     assert isinstance(fs.dxw_limit_m, float) and fs.dxw_limit_m == df.dxw_limit_m.iloc[0]
@@ -191,7 +193,9 @@ def test_torque_factor_adds_the_tau_aware_pitch_model(torque_fitset):
     df, fs = torque_fitset
     assert fs.has_torque_factor
     tau = "pitch_rate_t2_rad_s@tau"
-    assert fs.metrics[-1] == tau
+    assert fs.metrics[len(METRICS)] == tau
+    # every metric gets a torque-aware model beside its hold-speed one
+    assert fs.metrics[len(METRICS) + 1:] == tuple(m + "@tau" for m in METRICS if m != tau[:-4])
     assert fs.variables(tau) == ("vc_m_s", "cav_ns_mm", "tau_nm")
     assert fs.design_box["tau_nm"] == (df.tau_mean_nm.min(), df.tau_mean_nm.max())
     h = fs.ho_levels_m[2]

@@ -82,7 +82,9 @@ def test_dataset_fits_match_statsmodels(dataset_name):
     n = 0
     for metric, _h, X, y in level_designs(load(dataset_name)):
         model = {"delta_ec_j": "poly21", "pitch_rate_t2_rad_s": "poly32", "cdwo_s": "poly23",
-                 "dxw_max_m": "poly22"}[metric]
+                 "dxw_max_m": "poly22"}.get(metric)
+        if model is None:  # the landing pitch: no reference form
+            continue
         s = PolynomialSurface(model, normalize=True).fit(X, y)
         res, _ = reference(X, y, model)
         assert_matches_statsmodels(s, res)

@@ -1,0 +1,252 @@
+"""Tables of a torque policy per cell, from torque-aware fits and outcome classifiers.
+
+When the fits hold every metric both as a hold-speed model (vc, c_AV) and as
+a constant-torque model ``<metric>@tau`` (vc, c_AV, τ), and classifiers of
+``crossed`` and ``tipped_over`` for both policies (see
+:mod:`surrogate.surfaces.outcomes`), each cell chooses between two policies:
+
+- ``"constant"``: a constant wheel torque τ from t1 to t2, τ searched over
+  ``[max(0, τ_data_min), min(motor limit, τ_data_max)]`` (the quasi-static
+  bounds of :func:`~surrogate.optimise.problem.torque_bounds` are reported,
+  not imposed: the crossing classifier says where the vehicle climbs);
+- ``"hold-speed"``: the paper's protocol, the drive holds the speed.
+
+A point is admissible when the wheel travel (its upper prediction bound with
+the default ``constraint.margin = "prediction"``) is under the limit,
+``P(cross) >= p_cross_min`` and ``P(tip) <= p_tip_max``. The objectives (ΔEc,
+``|pitch rate at t2|``, ``-CDWO``) are normalised by their range over the
+admissible points of *both* policies of the cell and scalarised (weighted sum
+or achievement function); the cell takes the best point of either policy, a
+tie going to hold-speed. The search is a dense grid (``n_cav`` x ``n_tau``
+points; hold-speed ``n_cav``), evaluated exactly on the surrogates.
+
+A cell with no admissible point (or a speed no crossing trial of its height
+reached) gets the fallback: c_AV of ``fallback.cav``, the hold-speed policy,
+τ = ``fallback.nonfinite_tau_nm``, ``feasible = False`` and the reason.
+
+In a hold-speed cell ``tau_nm`` holds the cell's best admissible constant
+torque (not applied; it keeps the bilinear τ lookup continuous), or the
+fallback τ when no constant torque is admissible there.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+import pandas as pd
+
+from surrogate import __version__
+from surrogate.errors import InputError
+from surrogate.optimise.fits import CAV, CDWO, DELTA_EC, DXW, PITCH, TAU, VC
+
+__all__ = ["POLICY_CONSTANT", "POLICY_HOLD", "POLICY_CODES", "POLICY_COLUMNS", "has_policies",
+           "optimise_policy_table", "N_CAV", "N_TAU"]
+
+log = logging.getLogger(__name__)
+
+POLICY_CONSTANT = "constant"
+POLICY_HOLD = "hold-speed"
+#: Integer code of each policy in the exports (C, DCM, CSV matrix).
+POLICY_CODES = {POLICY_CONSTANT: 1, POLICY_HOLD: 0}
+LANDING = "landing_pitch_deg"
+POLICY_COLUMNS = ("torque_policy", "p_cross", "p_tip")
+N_CAV = 33
+N_TAU = 21
+_BASE = (DELTA_EC, PITCH, CDWO, DXW)
+_BIND_FRACTION = 0.01
+
+
+def _tau(m: str) -> str:
+    return m + "@tau"
+
+
+def has_policies(fits) -> bool:
+    """Whether ``fits`` support a per-cell policy (torque-aware models and classifiers)."""
+    metrics = set(getattr(fits, "metrics", ()))
+    if not all(m in metrics and _tau(m) in metrics for m in _BASE):
+        return False
+    has = getattr(fits, "has_outcome", None)
+    if has is None:
+        return False
+    return all(has(o, p) for o in ("crossed", "tipped_over")
+               for p in (POLICY_CONSTANT, POLICY_HOLD))
+
+
+def _evaluate(fits, ho, X, policy, cfg, limit, landing):
+    suffix = "@tau" if policy == POLICY_CONSTANT else ""
+    out = {m: np.asarray(fits.predict(m + suffix, ho, X), float) for m in _BASE}
+    c = cfg.constraint
+    hi = out[DXW]
+    if c.margin == "prediction":
+        _, hi = fits.predict_interval(DXW + suffix, ho, X, level=c.level, kind="observation")
+        hi = np.asarray(hi, float)
+    out["dxw_bound"] = hi + c.margin_m
+    # the classifiers see the commanded torque; the surfaces the applied mean torque
+    out["p_cross"] = fits.probability("crossed", policy, ho, X)
+    out["p_tip"] = fits.probability("tipped_over", policy, ho, X)
+    if landing:
+        out[LANDING] = np.asarray(fits.predict(LANDING + suffix, ho, X), float)
+    F = np.stack([out[DELTA_EC], np.abs(out[PITCH]), -out[CDWO]], axis=-1)
+    ok = ((out["dxw_bound"] <= limit) & (out["p_cross"] >= c.p_cross_min)
+          & (out["p_tip"] <= c.p_tip_max))
+    return out, F, ok
+
+
+def _scalarise(Fn, cfg):
+    m = cfg.method
+    w = np.asarray(m.weights, float)
+    if m.name == "weighted_sum":
+        return Fn @ w
+    r = np.asarray(m.reference, float)
+    d = w * (Fn - r)
+    return d.max(axis=-1) + m.rho * d.sum(axis=-1)
+
+
+def _binding(out, k, cfg, limit):
+    c = cfg.constraint
+    names = []
+    if out["dxw_bound"][k] >= limit * (1 - 2 * _BIND_FRACTION):
+        names.append("dxw")
+    if out["p_cross"][k] <= c.p_cross_min + _BIND_FRACTION:
+        names.append("p_cross")
+    if out["p_tip"][k] >= c.p_tip_max - _BIND_FRACTION:
+        names.append("p_tip")
+    return names
+
+
+def optimise_policy_table(fits, cfg, setup):
+    """The table of c_AV and torque policy per cell (see the module docstring).
+
+    ``setup`` is the resolved :class:`surrogate.optimise.table._Setup`.
+    """
+    from surrogate.optimise.problem import torque_bounds
+    from surrogate.optimise.table import TABLE_COLUMNS, TABLE_SCHEMA, UNITS, CrossingTable
+
+    t0 = time.perf_counter()
+    if cfg.method.name not in ("weighted_sum", "asf"):
+        raise InputError(f"method.name = {cfg.method.name!r} is not available with torque "
+                         "policies; use 'weighted_sum' or 'asf'")
+    if cfg.smooth.enabled:
+        raise InputError("smooth.enabled = true is not available with torque policies "
+                         "(the policy is discrete); set smooth.enabled = false")
+    vc, ho = cfg.grid.vc, cfg.grid.ho
+    setup.check_grid(vc, ho)
+    limit = setup.dxw_limit
+    landing = LANDING in fits.metrics and _tau(LANDING) in fits.metrics
+    box = dict(fits.design_box).get(TAU, (0.0, cfg.torque.motor_limit_nm))
+    tau_lo = max(0.0, float(box[0]))
+    tau_hi = min(float(cfg.torque.motor_limit_nm), float(box[1]))
+    if not tau_hi > tau_lo:
+        raise InputError(f"the torque range searched [{tau_lo:g}, {tau_hi:g}] N m is empty: "
+                         "the fits' torque range and torque.motor_limit_nm do not overlap")
+    cav = np.linspace(setup.cav[0], setup.cav[1], N_CAV)
+    tau = np.linspace(tau_lo, tau_hi, N_TAU)
+    A, T = np.meshgrid(cav, tau, indexing="ij")
+    A, T = A.ravel(), T.ravel()
+    n_c, n_h = A.size, cav.size
+    # every (vc, point): rows vc-major
+    Xc = np.column_stack([np.repeat(vc, n_c), np.tile(A, vc.size), np.tile(T, vc.size)])
+    Xh = np.column_stack([np.repeat(vc, n_h), np.tile(cav, vc.size)])
+    fb_tau = float(cfg.fallback.nonfinite_tau_nm)
+    box_at = getattr(fits, "data_box_at", None)
+    rows = []
+    for h in ho:
+        h = float(h)
+        tb = torque_bounds(h, cfg.torque, cfg.grid.wheel_radius_m)
+        oc, Fc, okc = _evaluate(fits, h, Xc, POLICY_CONSTANT, cfg, limit, landing)
+        oh, Fh, okh = _evaluate(fits, h, Xh, POLICY_HOLD, cfg, limit, landing)
+        dbox = box_at(h) if box_at else {}
+        vlo, vhi = dbox.get(VC, (-np.inf, np.inf))
+        for i, v in enumerate(vc):
+            sc, sh = slice(i * n_c, (i + 1) * n_c), slice(i * n_h, (i + 1) * n_h)
+            fc, fh = Fc[sc][okc[sc]], Fh[sh][okh[sh]]
+            reasons = []
+            best = None
+            if fc.size or fh.size:
+                allF = np.concatenate([fc, fh])
+                lo, hi = allF.min(axis=0), allF.max(axis=0)
+                span = np.where(hi - lo > 1e-12 * np.maximum(1, np.abs(hi)), hi - lo, 1.0)
+                cand = []
+                for pol, F, ok, s in ((POLICY_HOLD, Fh, okh, sh), (POLICY_CONSTANT, Fc, okc, sc)):
+                    idx = np.nonzero(ok[s])[0]
+                    if idx.size:
+                        val = _scalarise((F[s][idx] - lo) / span, cfg)
+                        k = int(idx[int(np.argmin(val))])
+                        cand.append((float(val.min()), pol, s.start + k))
+                best = min(cand, key=lambda c: c[0])  # stable: hold-speed first on a tie
+                const = [c for c in cand if c[1] == POLICY_CONSTANT]
+            else:
+                const = []
+                reasons.append("no admissible setting: the wheel travel bound, "
+                               f"P(cross) >= {cfg.constraint.p_cross_min:g} or P(tip) <= "
+                               f"{cfg.constraint.p_tip_max:g} fails over the whole damper and "
+                               "torque range of both policies; fallback c_AV "
+                               f"({cfg.fallback.cav}), hold-speed")
+            if not (vlo - 1e-9 <= v <= vhi + 1e-9) and not cfg.allow_extrapolation:
+                reasons.append(f"extrapolated: the crossing trials at this height span vc "
+                               f"{vlo:g}-{vhi:g} m/s; fallback c_AV ({cfg.fallback.cav}), "
+                               "hold-speed")
+            if reasons:
+                pol = POLICY_HOLD
+                if cfg.fallback.cav == "least_travel":
+                    k = sh.start + int(np.argmin(oh["dxw_bound"][sh]))
+                else:
+                    k = sh.start + n_h - 1  # the highest damping
+                out, value, t_nm, binding = oh, 0.0, fb_tau, []
+            else:
+                value, pol, k = best
+                out = oc if pol == POLICY_CONSTANT else oh
+                t_nm = float(Xc[const[0][2], 2]) if const else fb_tau
+                binding = _binding(out, k, cfg, limit)
+            c_ns = float(Xc[k, 1]) if pol == POLICY_CONSTANT and not reasons else float(Xh[k, 1])
+            row = {
+                "vc_m_s": float(v), "ho_m": h, "cav_ns_mm": c_ns, "tau_nm": t_nm,
+                "feasible": not reasons, "binding": ";".join(binding) or "none",
+                "reason": "; ".join(reasons), "tau_source": "optimised",
+                "tau_min_nm": tb.tau_min_nm, "tau_max_nm": tb.tau_max_nm,
+                "delta_ec_j": float(out[DELTA_EC][k]),
+                "pitch_rate_t2_rad_s": float(out[PITCH][k]),
+                "cdwo_s": float(out[CDWO][k]), "dxw_max_m": float(out[DXW][k]),
+                "dxw_margin_m": float(out["dxw_bound"][k] - out[DXW][k]),
+                "dxw_limit_m": limit, "score": float(value),
+                "torque_policy": pol, "p_cross": float(out["p_cross"][k]),
+                "p_tip": float(out["p_tip"][k]),
+            }
+            if landing:
+                row[LANDING] = float(out[LANDING][k])
+            rows.append(row)
+    cols = list(TABLE_COLUMNS) + list(POLICY_COLUMNS) + ([LANDING] if landing else [])
+    frame = pd.DataFrame(rows, columns=cols)
+    frame = frame.sort_values(["vc_m_s", "ho_m"], kind="stable").reset_index(drop=True)
+    if not np.all(np.isfinite(frame.select_dtypes("number").to_numpy())):
+        raise RuntimeError("table holds a non-finite value")  # a bug, never a user error
+    elapsed = time.perf_counter() - t0
+    n_inf = int((~frame["feasible"]).sum())
+    counts = frame.loc[frame.feasible, "torque_policy"].value_counts().to_dict()
+    log.info("optimised %d cells with torque policies in %.3f s (%d infeasible; %s)",
+             len(frame), elapsed, n_inf, counts)
+    units = dict(UNITS, p_cross="1", p_tip="1", torque_policy="-")
+    if landing:
+        units[LANDING] = "deg"
+    meta = {
+        "schema": TABLE_SCHEMA, "schema_version": 1, "surrogate_version": __version__,
+        "fits_sha256": str(fits.digest()), "config_sha256": cfg.digest(),
+        "config": cfg.to_dict(), "method": cfg.method.name,
+        "pitch_model": _tau(PITCH), "tau_source": "optimised", "tau_rule": None,
+        "torque_policy": {
+            "column": "torque_policy", "values": [POLICY_CONSTANT, POLICY_HOLD],
+            "codes": dict(POLICY_CODES),
+            "search": {"n_cav": N_CAV, "n_tau": N_TAU, "tau_nm": [tau_lo, tau_hi]},
+            "p_cross_min": cfg.constraint.p_cross_min, "p_tip_max": cfg.constraint.p_tip_max,
+            "counts": {str(k): int(v) for k, v in counts.items()},
+        },
+        "fallback": {
+            "cav_ns_mm": float(cfg.damper.cav_max_ns_mm), "tau_nm": fb_tau,
+            "infeasible_cell_cav": cfg.fallback.cav, "torque_policy": POLICY_HOLD,
+        },
+        "units": units, "n_cells": len(frame), "n_infeasible": n_inf, "n_cells_conic": 0,
+        "elapsed_s": elapsed, "smoothing": None,
+    }
+    return CrossingTable(frame, vc.copy(), ho.copy(), meta)
