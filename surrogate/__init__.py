@@ -7,7 +7,7 @@ The public namespace. The chain, stage by stage:
   :func:`latin_hypercube`, :func:`sobol`, :func:`load_design`, :func:`run_campaign`;
 - response surfaces: :class:`FitSet`, :class:`PolynomialSurface`;
 - optimisation: :func:`optimise_table`, :class:`OptimiseConfig`, :class:`CrossingTable`;
-- exporters: :func:`export_table`, :func:`lookup`;
+- exporters: :func:`export_table`, :func:`lookup`, :func:`lookup_policy`;
 - closed loop: :func:`verify_table`;
 - the stages, one call each with a typed options object: :func:`run_doe`,
   :func:`fit_dataset`, :func:`optimise_fits`, :func:`write_exports`,
@@ -61,6 +61,7 @@ _LAZY = {
     # exporters
     "export_table": "surrogate.export",
     "lookup": "surrogate.export",
+    "lookup_policy": "surrogate.export",
     # closed loop
     "verify_table": "surrogate.verify",
     # stages

@@ -125,6 +125,15 @@ def print_report(fs, out: str) -> None:
             ("metric", "metric", "s"), ("ho_mm", "hO mm", ".2f"), ("n", "n", "d"),
             ("rmse", "interp rmse", ".4g"), ("fit_rmse", "fit rmse", ".4g"),
         ]))
+    oc = fs.outcome_table()
+    if len(oc):
+        print()
+        print("Outcome classifiers (calibrated logistic; out-of-fold log-loss and Brier):")
+        print(format_table(_mm(oc), [
+            ("outcome", "outcome", "s"), ("policy", "policy", "s"), ("ho_mm", "hO mm", ".2f"),
+            ("kind", "model", "s"), ("n", "n", "d"), ("n_positive", "pos", "d"),
+            ("cv_log_loss", "log-loss", ".4g"), ("cv_brier", "Brier", ".4g"),
+        ]))
     print()
     print(f"Wrote {out} (sha256 {fs.digest()})")
 

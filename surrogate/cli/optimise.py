@@ -62,6 +62,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--margin", choices=("none", "prediction"),
                         help="travel constraint on the prediction or its upper bound "
                         f"(default {d.constraint.margin})")
+    parser.add_argument("--p-cross-min", type=float, metavar="P",
+                        help="with outcome classifiers in the fits: least probability of "
+                        f"crossing (default {d.constraint.p_cross_min:g})")
+    parser.add_argument("--p-tip-max", type=float, metavar="P",
+                        help="with outcome classifiers in the fits: largest probability of "
+                        f"tipping over (default {d.constraint.p_tip_max:g})")
     parser.add_argument("--level", type=float,
                         help="level of the upper prediction bound "
                         f"(default {d.constraint.level:g})")
@@ -114,6 +120,9 @@ def build_config(args):
         c["margin"] = args.margin
     if args.level is not None:
         c["level"] = args.level
+    for key in ("p_cross_min", "p_tip_max"):
+        if getattr(args, key) is not None:
+            c[key] = getattr(args, key)
     if c:
         cfg = replace(cfg, constraint=replace(cfg.constraint, **c))
     s = {}

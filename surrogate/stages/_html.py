@@ -118,6 +118,23 @@ def _selection_table(fits_path: Path) -> str:
     return _table(header, [[_fmt(r.get(k)) for k in header] for r in sel], left=2)
 
 
+def _outcome_table(fits_path: Path) -> str:
+    if not fits_path.is_file():
+        return ""
+    rows = json.loads(fits_path.read_text()).get("outcomes") or []
+    if not rows:
+        return ""
+    body = [[html.escape(str(r.get("outcome"))), html.escape(str(r.get("policy"))),
+             _fmt(1e3 * r.get("ho_m", float("nan"))), html.escape(str(r.get("kind"))),
+             _fmt(r.get("n")), _fmt(r.get("n_positive")), _fmt(r.get("cv_log_loss")),
+             _fmt(r.get("cv_brier"))] for r in rows]
+    return ("<p>Calibrated logistic classifiers (Platt scaling); log-loss and Brier score "
+            "out of fold (stratified k-fold). A constant model: one class (nearly) "
+            "everywhere at that height.</p>"
+            + _table(["outcome", "policy", "hO (mm)", "model", "n", "positives",
+                      "CV log-loss", "CV Brier"], body, left=4))
+
+
 def _between_heights_table(fits_path: Path) -> str:
     if not fits_path.is_file():
         return ""
@@ -199,6 +216,7 @@ def render_report(study, run_dir) -> Path:
              _images(ctx, ctx.path("fit", "figures"), "fitted surfaces, parity and residuals"),
              "<h3>Model selection</h3>", _selection_table(fits),
              "<h3>Between heights: leave-one-height-out</h3>", _between_heights_table(fits),
+             "<h3>Crossing and tip-over classifiers</h3>", _outcome_table(fits),
              "<h3>Coefficients per obstacle height (paper notation)</h3>",
              _coefficient_tables(fits)]
     if s.doe.heldout:
