@@ -30,7 +30,15 @@ def test_data_box_per_height_and_between_heights(paper_fits):
     assert lo >= paper_fits.design_box["vc_m_s"][0]
 
 
-def test_cells_beyond_the_crossing_trials_get_the_fallback(paper_fits):
+def test_cells_beyond_the_crossing_trials_get_the_fallback():
+    # the committed data cross at every speed of the top height (one trial at 15 m/s):
+    # make its trials above 9 m/s fail to cross, as a steeper step would
+    df = read_dataset(PAPER)
+    top_rows = np.isclose(df.ho_m, df.ho_m.max()) & (df.vc_m_s > 9.0)
+    df.loc[top_rows, "status"] = "did-not-cross"
+    # three speeds are left at the top: the pitch model's cubic in vc becomes quadratic
+    paper_fits = FitSet.fit_dataset(df, seed=0, select=False,
+                                    models={"pitch_rate_t2_rad_s": "poly22"})
     table = optimise_table(paper_fits, OptimiseConfig())
     f = table.frame
     top = paper_fits.ho_levels_m[-1]

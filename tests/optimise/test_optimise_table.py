@@ -110,7 +110,7 @@ def test_margin_makes_the_table_more_conservative():
 
 def test_margin_without_intervals_is_a_one_line_error():
     with pytest.raises(InputError, match="margin = 'none'"):
-        optimise_table(demo_fits(), cfg_with(constraint={"margin": "prediction"}))
+        optimise_table(demo_fits(residual_sd=False), cfg_with(constraint={"margin": "prediction"}))
 
 
 def test_margin_with_fake_fitset_intervals():
