@@ -162,10 +162,11 @@ def synthetic_dataset(
     df["apogee_m"] = df.ho_m + 0.01 * df.vc_m_s
     df["tau_max_nm"] = tau_mean * 1.5
     df["tau_mean_nm"] = tau_mean
+    # no landing pitch is modelled (empty, so the fits leave it out)
     df["landing_s"] = df.t2_s + 0.02 * df.vc_m_s
     df["airborne_s"] = df.landing_s - df.t2_s
-    df["landing_pitch_deg"] = -2.0 * df.pitch_rate_t2_rad_s
-    df["max_abs_pitch_deg"] = np.abs(df.landing_pitch_deg) + 1.0
+    df["landing_pitch_deg"] = np.nan
+    df["max_abs_pitch_deg"] = np.nan
     df["lands_on_wheels"] = True
     df["n_steps"] = 20000
     if n_failed:
