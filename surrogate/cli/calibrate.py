@@ -8,6 +8,8 @@ import os
 import shlex
 from pathlib import Path
 
+from surrogate.cli._args import positive_int
+
 NAME = "calibrate"
 HELP = ("Fit the unpublished vehicle parameters, within their plausible ranges, to a CSV of "
         "measured or externally simulated trials (least squares, with standard errors), or "
@@ -15,15 +17,6 @@ HELP = ("Fit the unpublished vehicle parameters, within their plausible ranges, 
         "hold (--statements STUDY).")
 ORDER = 75
 
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
 
 
 def _names(text: str) -> list[str]:
@@ -48,19 +41,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write the fit (values, standard errors, correlation) as JSON")
     parser.add_argument("--config-out", metavar="TOML", default=None,
                         help="write the fitted simulator config, for surrogate doe --config")
-    parser.add_argument("--max-evaluations", type=_positive_int, default=60, metavar="N",
+    parser.add_argument("--max-evaluations", type=positive_int, default=60, metavar="N",
                         help="limit on the evaluations, each simulating every reference "
                         "trial (default: 60)")
     parser.add_argument("--statements", metavar="STUDY", default=None,
                         help="instead of REFERENCE: search the plausible vehicles of this "
                         "sensitivity study for the one on which most paper statements hold")
-    parser.add_argument("--confirm", type=_positive_int, default=2, metavar="K",
+    parser.add_argument("--confirm", type=positive_int, default=2, metavar="K",
                         help="with --statements: candidates confirmed on the paper's full "
                         "design (default: 2)")
     parser.add_argument("--run-dir", metavar="DIR", default=None,
                         help="with --statements: the study's output folder (default: its "
                         "run_dir; the sensitivity run's trials there are reused)")
-    parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
+    parser.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                         help=f"worker processes (default: one per core, {os.cpu_count()} here)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="with --statements: run the trials on a Dask cluster")

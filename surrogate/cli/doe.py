@@ -5,20 +5,13 @@ from __future__ import annotations
 import argparse
 import os
 
+from surrogate.cli._args import positive_int
+
 NAME = "doe"
 HELP = ("Run a design of experiments (the paper's Table 1 or a design file) on local "
         "processes or a Dask cluster; resumable, writes a dataset CSV with provenance.")
 ORDER = 20
 
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="dataset CSV to write; its provenance goes to FILE with suffix .json",
     )
     parser.add_argument(
-        "--jobs", type=_positive_int, default=None, metavar="N",
+        "--jobs", type=positive_int, default=None, metavar="N",
         help=f"worker processes of the local pool (default: one per core, "
         f"{os.cpu_count()} here)",
     )

@@ -6,6 +6,8 @@ import argparse
 import os
 import shlex
 
+from surrogate.cli._args import positive_int
+
 NAME = "sensitivity"
 HELP = ("Global sensitivity (Morris, Sobol') of the metrics and of the paper's statements to "
         "the unpublished vehicle parameters, each sampled vehicle run as a resumable DoE "
@@ -13,20 +15,11 @@ HELP = ("Global sensitivity (Morris, Sobol') of the metrics and of the paper's s
 ORDER = 70
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("study", metavar="STUDY", help="sensitivity study TOML "
                         "(e.g. studies/sensitivity.toml)")
-    parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
+    parser.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                         help=f"worker processes of the local pool (default: one per core, "
                         f"{os.cpu_count()} here)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
