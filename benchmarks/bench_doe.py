@@ -8,7 +8,9 @@ cluster would be. Runs are interleaved so that drift hits every variant.
 Medians and fastest runs are printed with the load average: another
 process busy on the machine inflates every figure and hides the speed-up. Targets on a 2-core
 machine: speed-up 2 vs 1 worker >= 1.8x, Dask overhead against the 2-worker
-local pool <= 10 %, paper campaign <= 60 s.
+local pool <= 10 %, paper campaign <= 60 s, and at most 1.5x its wall time before
+the step-size policy and the landing phase (uniform 1e-4 s steps, runs ending
+0.05 s after apogee; commit 9ede123): 18 s on 2 workers.
 """
 
 import argparse
@@ -20,6 +22,8 @@ import time
 from pathlib import Path
 
 from surrogate.doe import load_design, run_campaign
+
+BEFORE_2_WORKERS_S = 18.0
 
 
 def timed(design, out: Path, **kwargs) -> float:
@@ -75,6 +79,8 @@ def main() -> None:
         ("Dask LocalCluster, 2 workers", "{:.2f} s", lambda t: t["dask-2"], ""),
         ("Dask overhead vs local pool", "{:+.1%}", lambda t: t["dask-2"] / t["local-2"] - 1,
          "target <= 10 %"),
+        (f"2 workers vs before ({BEFORE_2_WORKERS_S:g} s)", "{:.2f}x",
+         lambda t: t["local-2"] / BEFORE_2_WORKERS_S, "target <= 1.5x"),
     ]
     print(f"{'':30s} {'median':>9s} {'fastest':>9s}")
     for label, fmt, value, target in rows:

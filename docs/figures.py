@@ -4,7 +4,8 @@ Every build fits ``data/paper.csv`` (and checks it on ``data/heldout.csv``),
 plots the trials of ``data/torque_campaign.csv``, optimises the default table, simulates
 the section 3.1 trials and a few closed-loop points, and writes the PNGs into
 ``docs/_generated/`` (not committed), where the pages' ``figure`` directives
-find them. When the data are regenerated the figures follow.
+find them, with the table of the paper's trends that ``reproducing.rst``
+includes. When the data are regenerated the figures and the table follow.
 """
 
 import logging
@@ -96,6 +97,23 @@ def _fit_and_table_figures() -> None:
     _write("closed_loop.png", F.png(F.closed_loop(report.points)))
 
 
+def _trend_table() -> None:
+    """The paper's claims beside ``data/paper.csv``, as the list-table that
+    ``reproducing.rst`` includes."""
+    import pandas as pd
+
+    from surrogate.pipeline import check_trends
+
+    lines = [".. list-table::", "   :header-rows: 1", "   :widths: 6 54 22 18", "",
+             "   * - §", "     - the paper's claim", "     - pairs that agree",
+             "     - our data"]
+    for r in check_trends(pd.read_csv(DATA / "paper.csv")):
+        ties = f" ({r.ties} ties)" if r.ties else ""
+        lines += [f"   * - {r.claim.section}", f"     - {r.claim.text}",
+                  f"     - {r.agree} of {r.pairs}{ties}", f"     - {r.verdict}"]
+    _write("trends.rst", ("\n".join(lines) + "\n").encode())
+
+
 def generate(app=None) -> None:
     """Draw every figure into ``docs/_generated``."""
     import matplotlib
@@ -103,6 +121,7 @@ def generate(app=None) -> None:
     matplotlib.use("Agg")
     OUT.mkdir(exist_ok=True)
     start = time.perf_counter()
+    _trend_table()
     _trial_figures()
     _fit_and_table_figures()
     log.info("figures drawn in %.1f s", time.perf_counter() - start)

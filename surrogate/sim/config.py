@@ -189,12 +189,12 @@ class SolverConfig:
         range=(1e-7, 1e-2),
     )
     impact_substeps: int = spec(
-        10, doc="Steps per time_step_s while a wheel touches (or is about to touch) an "
+        20, doc="Steps per time_step_s while a wheel touches (or is about to touch) an "
         "obstacle edge or approaches a surface faster than impact_speed_m_s.",
         range=(1, 1000),
     )
     flight_step_multiple: int = spec(
-        4, doc="Free-flight step as a multiple of time_step_s (no terrain within reach of "
+        1, doc="Free-flight step as a multiple of time_step_s (no terrain within reach of "
         "any wheel).", range=(1, 100),
     )
     ground_step_multiple: int = spec(
@@ -210,9 +210,18 @@ class SolverConfig:
         "an impact (fine steps).", range=(0.0, 100.0),
     )
     collision_fine_s: float = spec(
-        0.03, doc="Fine steps for this long after the start of each collision (the front "
-        "wheel from t1, the rear from t2_contact) while its wheel is pressed on the "
-        "obstacle's front edge.", range=(0.0, 10.0),
+        0.03, doc="Steps of at most collision_late_ticks ticks for this long after the "
+        "start of each collision (a wheel's contact with the obstacle's front edge after "
+        "collision_gap_s without it) while its wheel is pressed on the edge.",
+        range=(0.0, 10.0),
+    )
+    collision_impact_s: float = spec(
+        0.002, doc="The first part of each collision's window, at one tick per step (the "
+        "impact itself).", range=(0.0, 10.0),
+    )
+    collision_late_ticks: int = spec(
+        2, doc="Longest step, in ticks, in the rest of each collision's window.",
+        range=(1, 1000),
     )
     collision_gap_s: float = spec(
         1e-3, doc="A collision ends when its normal force has stayed zero for this long (its "

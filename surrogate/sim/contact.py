@@ -8,6 +8,7 @@ them into SI once: k [N/mm^e] -> k * 1000**e [N/m^e], c_max [Ns/mm] -> x1000
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 from surrogate.sim.config import ContactConfig
 
@@ -123,6 +124,11 @@ class ContactLaw:
             vs=c.stiction_velocity_mm_s / 1000.0,
             vd=c.friction_velocity_mm_s / 1000.0,
         )
+
+    @cached_property
+    def params(self) -> tuple[float, ...]:
+        """``(k, e, cmax, d, mu_s, mu_d, vs, vd)``, as the compiled contact solve takes them."""
+        return (self.k, self.e, self.cmax, self.d, self.mu_s, self.mu_d, self.vs, self.vd)
 
     def normal(self, dist: float, dist_rate: float, radius: float) -> float:
         """Normal force for a wheel centre at ``dist`` from a contact feature."""

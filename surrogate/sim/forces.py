@@ -8,31 +8,39 @@ vert_f, wheel_f, vert_r, wheel_r. Left and right wheels are mirror images.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
+from surrogate.sim._kernel import gauss_seidel
 from surrogate.sim.model import N_JOINTS
 from surrogate.sim.terrain import BACK_CORNER, BACK_FACE, FRONT_CORNER, FRONT_FACE, GROUND
 
 __all__ = ["wheel_contacts", "contact_forces", "stop_force", "Suspension", "REDUCED_MAP",
-           "EDGE_FEATURES"]
+           "EDGE_FEATURES", "MAX_CONTACTS", "suspension_forces",
+           "reduced_inverse_mass"]
 
 #: Obstacle features whose contact is a collision (not rolling on a surface).
 EDGE_FEATURES = frozenset({FRONT_FACE, FRONT_CORNER, BACK_FACE, BACK_CORNER})
 _FRONT_EDGE = frozenset({FRONT_FACE, FRONT_CORNER})
 
 
-def wheel_contacts(features, cx, cz, vx, vz, omega, r, ox, oz, ct, st, front, out):
-    """Append the contacts of one wheel to ``out``.
+#: Most contacts at once: two per wheel (the ground and the obstacle's face or corner).
+MAX_CONTACTS = 4
+
+
+@njit(cache=True)
+def wheel_contacts(features, cx, cz, vx, vz, omega, r, ox, oz, ct, st, front, k, dists, feats,
+                   J, v0):
+    """Write the contacts of one wheel from slot ``k`` on; return
+    ``(touches_obstacle, touches_front_edge, next slot)``.
 
     ``features`` are the terrain features near the wheel, as
     :func:`surrogate.sim.terrain.contacts` returns them (possibly for an
-    inflated radius); those closer than ``r`` are contacts. Returns
-    ``(touches_obstacle, touches_front_edge)``.
-
-    Each contact is ``(dist, vn0, vt0, jn, jt, feature)``: distance from the
-    wheel centre, normal and tangential (slip) velocity at the start of the
-    step, and the reduced Jacobian rows of the normal and tangent directions
-    (generalised coordinates X, Z, theta, long_f, vert_f, wheel_f, vert_r,
-    wheel_r of one side).
+    inflated radius); those closer than ``r`` are contacts. Contact ``i`` gets
+    its distance from the wheel centre (``dists[i]``), its terrain feature
+    (``feats[i]``), the reduced Jacobian rows of its normal and tangent
+    directions (``J[2i]``, ``J[2i + 1]``; generalised coordinates X, Z, theta,
+    long_f, vert_f, wheel_f, vert_r, wheel_r of one side) and its normal and
+    tangential (slip) velocity at the start of the step (``v0[2i]``, ``v0[2i + 1]``).
     """
     touch = edge = False
     for feat, dist, nx, nz in features:
@@ -40,23 +48,27 @@ def wheel_contacts(features, cx, cz, vx, vz, omega, r, ox, oz, ct, st, front, ou
             continue
         if feat != GROUND:
             touch = True
-            if feat in _FRONT_EDGE:
+            if feat == FRONT_FACE or feat == FRONT_CORNER:
                 edge = True
         dxp, dzp = -dist * nx, -dist * nz
         tx, tz = nz, -nx
-        vn0 = nx * vx + nz * vz
-        vt0 = (vx + omega * dzp) * tx + (vz - omega * dxp) * tz
+        a, b = 2 * k, 2 * k + 1
+        v0[a] = nx * vx + nz * vz
+        v0[b] = (vx + omega * dzp) * tx + (vz - omega * dxp) * tz
         ax, az = cx - ox + dxp, cz - oz + dzp  # contact point from the chassis origin
-        rows = []
-        for ex, ez in ((nx, nz), (tx, tz)):
+        for row, ex, ez in ((a, nx, nz), (b, tx, tz)):
             vert = ex * st + ez * ct
             arm = dzp * ex - dxp * ez
+            J[row, 0], J[row, 1], J[row, 2] = ex, ez, az * ex - ax * ez
             if front:
-                rows.append((ex, ez, az * ex - ax * ez, ex * ct - ez * st, vert, arm, 0.0, 0.0))
+                J[row, 3], J[row, 4], J[row, 5], J[row, 6], J[row, 7] = (
+                    ex * ct - ez * st, vert, arm, 0.0, 0.0)
             else:
-                rows.append((ex, ez, az * ex - ax * ez, 0.0, 0.0, 0.0, vert, arm))
-        out.append((dist, vn0, vt0, rows[0], rows[1], feat))
-    return touch, edge
+                J[row, 3], J[row, 4], J[row, 5], J[row, 6], J[row, 7] = 0.0, 0.0, 0.0, vert, arm
+        dists[k] = dist
+        feats[k] = feat
+        k += 1
+    return touch, edge, k
 
 
 # reduced coordinate -> pybullet joints (left and right sides move together)
@@ -68,89 +80,16 @@ for _k, _js in enumerate(_REDUCED):
         REDUCED_MAP[_j, _k] = 1.0
 
 
-def solve_contact(law, dist, r, bn, bt, ann, ant, atn, att):
-    """Implicit forces (Fn, Ft) of one contact given the other contacts' forces.
-
-    Solves Fn = max(0, k pen^e - c(x) vn), Ft = mu(vt) Fn with
-    vn = bn + ann Fn + ant Ft and vt = bt + atn Fn + att Ft. Writing Ft = m Fn,
-    Fn is explicit in m and m solves m = mu(vt(m)) on [-mu_s, mu_s]: a scalar
-    root that exists by continuity, found by safeguarded secant steps.
-    """
-    pen = r - dist
-    spring = law.k * pen**law.e if pen > 0.0 else 0.0
-    c = law.damping(dist, r)
-    mu_s, mu_d, vs, vd = law.mu_s, law.mu_d, law.vs, law.vd
-    # Adams STEP pieces of the friction law (contact.friction_coefficient, inlined:
-    # this is the innermost loop of the simulator)
-    st_x0, st_w, st_dh = -vs, vs - (-vs), -mu_s - mu_s
-    dy_w, dy_dh = vd - vs, mu_d - mu_s
-
-    def fn_of(m):
-        den = 1.0 + c * (ann + ant * m)
-        if den <= 1e-12:
-            den = 1e-12
-        fn = (spring - c * bn) / den
-        return fn if fn > 0.0 else 0.0
-
-    def g(m):
-        den = 1.0 + c * (ann + ant * m)
-        if den <= 1e-12:
-            den = 1e-12
-        fn = (spring - c * bn) / den
-        if fn < 0.0:
-            fn = 0.0
-        v = bt + (atn + att * m) * fn
-        a = abs(v)
-        if a <= vs:
-            if v <= st_x0:
-                mu = mu_s
-            elif v >= vs:
-                mu = -mu_s
-            else:
-                d = (v - st_x0) / st_w
-                mu = mu_s + st_dh * d * d * (3.0 - 2.0 * d)
-        else:
-            sign = 1.0 if v > 0 else -1.0
-            if a < vd:
-                d = (a - vs) / dy_w
-                mu = -(mu_s + dy_dh * d * d * (3.0 - 2.0 * d)) * sign
-            else:
-                mu = -mu_d * sign
-        return m - mu, fn
-
-    lo, hi = -mu_s, mu_s
-    glo, _ = g(lo)
-    ghi, _ = g(hi)
-    if glo >= 0.0:
-        return fn_of(lo), lo * fn_of(lo)
-    if ghi <= 0.0:
-        return fn_of(hi), hi * fn_of(hi)
-    # Illinois (regula falsi) on the bracket: superlinear and never leaves it.
-    side = 0
-    m = 0.0
-    fn = 0.0
-    for _ in range(100):
-        m = (lo * ghi - hi * glo) / (ghi - glo)
-        gm, fn = g(m)
-        if abs(gm) <= 1e-12 or hi - lo <= 1e-14:
-            break
-        if gm > 0.0:
-            hi, ghi = m, gm
-            if side == 1:
-                glo *= 0.5
-            side = 1
-        else:
-            lo, glo = m, gm
-            if side == -1:
-                ghi *= 0.5
-            side = -1
-    return fn, m * fn
+@njit(cache=True)
+def reduced_inverse_mass(m_flat, S):
+    """Twice the inverse of the mass matrix reduced to one side, 2 (S^T M S)^-1, from
+    pybullet's 13 x 13 mass matrix ``M`` flattened row by row."""
+    M = m_flat.reshape((N_JOINTS, N_JOINTS))
+    return 2.0 * np.linalg.inv(S.T @ M @ S)
 
 
-_DAMPER_ROW = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)  # the front slider coordinate
-
-
-def contact_forces(items, law, r, minv2, dt, damper_c, damper_v, dv_free=None, warm=None,
+@njit(cache=True)
+def contact_forces(law, r, m, dists, J, v0, minv2, dt, damper_c, damper_v, dv_free, f,
                    tol=1e-9, max_sweeps=50):
     """Contact forces of equation 1 with Adams friction and the front longitudinal
     damper force, implicit in the velocities.
@@ -175,70 +114,56 @@ def contact_forces(items, law, r, minv2, dt, damper_c, damper_v, dv_free=None, w
 
     Parameters
     ----------
-    items : list
-        Contacts from :func:`wheel_contacts`.
+    law : tuple
+        :attr:`surrogate.sim.contact.ContactLaw.params`.
+    m : int
+        Number of contacts; ``dists[:m]``, ``J[:2m]`` and ``v0[:2m]`` hold them
+        (:func:`wheel_contacts`).
+    J, v0 : ndarray
+        Jacobian rows and start-of-step velocities; row ``2m`` is set here to the
+        front slider coordinate's, with velocity ``damper_v``.
     damper_c, damper_v : float
         Damping of the front slider coordinate (N s/m) and its velocity (m/s).
-    dv_free : ndarray (8,), optional
+    dv_free : ndarray (8,)
         Velocity change of the reduced coordinates over the step from the other
-        forces.
-    warm : list of float, optional
-        Initial guess, one value per row (2 per contact, then the damper).
+        forces (zeros without an estimate).
+    f : ndarray
+        Initial guess on entry, one value per row (2 per contact, then the
+        damper), the forces on return.
 
     Returns
     -------
-    J : ndarray (2m + 1, 8)
-        Jacobian rows (normal, tangent per contact; last: the slider coordinate).
-    F : list of float (2m + 1,)
-        Normal and friction force of each contact, then the damper force.
     converged : bool
     """
-    m = len(items)
-    rows = [row for it in items for row in (it[3], it[4])]
-    rows.append(_DAMPER_ROW)
-    J = np.array(rows)
-    A = (dt * (J @ minv2 @ J.T)).tolist()
     n = 2 * m + 1
     d = n - 1
-    v0 = []
-    for it in items:
-        v0.append(it[1])
-        v0.append(it[2])
-    v0.append(damper_v)
-    if dv_free is not None:
-        for k, dv in enumerate((J @ dv_free).tolist()):
-            v0[k] += dv
-    f = list(warm) if warm is not None and len(warm) == n else [0.0] * n
-    Ad = A[d]
-    converged = False
-    for _sweep in range(max_sweeps):
-        change = 0.0
-        scale = 1.0
-        for i in range(m):
-            a, b = 2 * i, 2 * i + 1
-            Aa, Ab = A[a], A[b]
-            bn = v0[a]
-            bt = v0[b]
-            for j in range(n):
-                if j != a and j != b:
-                    bn += Aa[j] * f[j]
-                    bt += Ab[j] * f[j]
-            fn, ft = solve_contact(law, items[i][0], r, bn, bt, Aa[a], Aa[b], Ab[a], Ab[b])
-            change = max(change, abs(fn - f[a]), abs(ft - f[b]))
-            scale = max(scale, abs(fn))
-            f[a], f[b] = fn, ft
-        bd = v0[d]
-        for j in range(d):
-            bd += Ad[j] * f[j]
-        fd = -damper_c * bd / (1.0 + damper_c * Ad[d])
-        change = max(change, abs(fd - f[d]))
-        f[d] = fd
-        if m == 0 or change <= tol * scale:
-            converged = True
-            break
-    return J, f, converged
+    for c in range(8):
+        J[d, c] = 0.0
+    J[d, 3] = 1.0
+    v0[d] = damper_v
+    for i in range(n):
+        acc = 0.0
+        for c in range(8):
+            acc += J[i, c] * dv_free[c]
+        v0[i] += acc
+    JM = np.zeros((n, 8))
+    for i in range(n):
+        for c in range(8):
+            acc = 0.0
+            for q in range(8):
+                acc += J[i, q] * minv2[q, c]
+            JM[i, c] = acc
+    A = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for c in range(8):
+                acc += JM[i, c] * J[j, c]
+            A[i, j] = dt * acc
+    return gauss_seidel(law, r, dists[:m], A, v0, f[:n], damper_c, tol, max_sweeps)
 
 
+@njit(cache=True)
 def stop_force(q, qd, lo, hi, k, c):
     """One-sided bump-stop force on coordinate q outside [lo, hi]."""
     if q > hi:
@@ -282,17 +207,27 @@ class Suspension:
         """Front slider position at rest on its front stop under the preload."""
         return self.k_long * self.free_long / (self.k_s + self.k_long)
 
+    @property
+    def params(self) -> tuple:
+        """``(k_long, free_long, k_v, c_v, k_s, c_s, long_lo, long_hi, vert_lo, vert_hi)``,
+        as :func:`suspension_forces` takes them."""
+        return (self.k_long, self.free_long, self.k_v, self.c_v, self.k_s, self.c_s,
+                self.long_lo, self.long_hi, self.vert_lo, self.vert_hi)
+
     def forces(self, qfx, vfx, qfz, vfz, qrz, vrz):
         """Generalised forces on (long_f, vert_f, vert_r) of one side.
 
         The front damper c_AV is not included: it is solved implicitly with the
         contacts (:func:`contact_forces`, damping ``c_long``).
         """
-        k_s, c_s = self.k_s, self.c_s
-        f_long = self.k_long * (self.free_long - qfx) + stop_force(
-            qfx, vfx, self.long_lo, self.long_hi, k_s, c_s)
-        f_fv = -self.k_v * qfz - self.c_v * vfz + stop_force(
-            qfz, vfz, self.vert_lo, self.vert_hi, k_s, c_s)
-        f_rv = -self.k_v * qrz - self.c_v * vrz + stop_force(
-            qrz, vrz, self.vert_lo, self.vert_hi, k_s, c_s)
-        return f_long, f_fv, f_rv
+        return suspension_forces(self.params, qfx, vfx, qfz, vfz, qrz, vrz)
+
+
+@njit(cache=True)
+def suspension_forces(sp, qfx, vfx, qfz, vfz, qrz, vrz):
+    """:meth:`Suspension.forces` compiled; ``sp`` is :attr:`Suspension.params`."""
+    k_long, free_long, k_v, c_v, k_s, c_s, long_lo, long_hi, vert_lo, vert_hi = sp
+    f_long = k_long * (free_long - qfx) + stop_force(qfx, vfx, long_lo, long_hi, k_s, c_s)
+    f_fv = -k_v * qfz - c_v * vfz + stop_force(qfz, vfz, vert_lo, vert_hi, k_s, c_s)
+    f_rv = -k_v * qrz - c_v * vrz + stop_force(qrz, vrz, vert_lo, vert_hi, k_s, c_s)
+    return f_long, f_fv, f_rv

@@ -1,21 +1,22 @@
 """The stepper: one crossing trial in a private pybullet DIRECT client.
 
 Each step reads the left-side joint states in one call
-(:mod:`~surrogate.sim.kinematics`), chooses the step size
-(:mod:`~surrogate.sim.stepsize`), computes in Python the contact forces
-(equation 1 with Adams friction) and the suspension forces
-(:mod:`~surrogate.sim.forces`) and the wheel torque
-(:mod:`~surrogate.sim.control`), maps them to generalised joint forces
-(J^T F), applies them to all joints in one call, records the sample and
-steps; :mod:`~surrogate.sim.events` says when the run is over. Left and right
-wheels are mirror images and get the same forces. Gravity is pybullet's. The
-recorded trajectory is a plain array (:mod:`~surrogate.sim.trajectory`);
-metrics are computed from it by :mod:`surrogate.sim.metrics`.
+(:mod:`~surrogate.sim.kinematics`), computes the step size, the contact forces
+(equation 1 with Adams friction, implicit), the suspension forces and the
+generalised joint forces (J^T F) in one compiled call
+(:mod:`~surrogate.sim.stepforces`), adds the wheel torque
+(:mod:`~surrogate.sim.control`), applies them to all joints in one call,
+records the sample and steps; :mod:`~surrogate.sim.events` says when the run
+is over. Left and right wheels are mirror images and get the same forces.
+Gravity is pybullet's. The recorded trajectory is a plain array
+(:mod:`~surrogate.sim.trajectory`); metrics are computed from it by
+:mod:`surrogate.sim.metrics`.
 """
 
 from __future__ import annotations
 
 import math
+from itertools import chain
 
 import numpy as np
 
@@ -24,8 +25,8 @@ from surrogate.sim.config import GRAVITY_M_S2, SimConfig
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.control import SpeedController
 from surrogate.sim.events import CrossingEvents
-from surrogate.sim.forces import REDUCED_MAP, Suspension, contact_forces, wheel_contacts
-from surrogate.sim.kinematics import chassis_strikes, read_state, wheel_centres
+from surrogate.sim.forces import REDUCED_MAP, Suspension, reduced_inverse_mass
+from surrogate.sim.kinematics import read_state, wheel_centres
 from surrogate.sim.model import (
     JOINTS,
     N_JOINTS,
@@ -34,14 +35,11 @@ from surrogate.sim.model import (
     build_terrain,
     build_vehicle,
 )
+from surrogate.sim.stepforces import StepMemory, step_forces
 from surrogate.sim.stepsize import StepPolicy
-from surrogate.sim.terrain import FRONT_CORNER, FRONT_FACE, GROUND, contacts
 from surrogate.sim.trajectory import RECORD_FIELDS, Trajectory, Trial
 
 __all__ = ["Trial", "Trajectory", "run_trial", "RECORD_FIELDS"]
-
-_FRONT_EDGE_FEATURES = frozenset({FRONT_FACE, FRONT_CORNER})
-
 
 def _initial_state(cfg: SimConfig, geom, susp: Suspension, vc: float, start_unloaded: bool):
     v = cfg.vehicle
@@ -61,14 +59,6 @@ def _initial_state(cfg: SimConfig, geom, susp: Suspension, vc: float, start_unlo
         for name in ("fl_vert", "fr_vert", "rl_vert", "rr_vert"):
             init[name] = (0.0, 0.0)
     return init
-
-
-def collision(events, t, front_edge, rear_edge, window_s) -> bool:
-    """Whether a wheel touching the obstacle's front edge is within ``window_s`` of the
-    start of its collision."""
-    if front_edge and events.t1 is not None and t - events.t1 <= window_s:
-        return True
-    return rear_edge and events.t2_contact is not None and t - events.t2_contact <= window_s
 
 
 def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
@@ -138,7 +128,7 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
         get_states, set_forces = p.getJointStates, p.setJointMotorControlArray
         step, set_param, mass_matrix = p.stepSimulation, p.setPhysicsEngineParameter, \
             p.calculateMassMatrix
-        cos, sin, isfinite, hypot = math.cos, math.sin, math.isfinite, math.hypot
+        cos, sin, isfinite = math.cos, math.sin, math.isfinite
         S = REDUCED_MAP
         rec = []
         append = rec.append
@@ -148,15 +138,15 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
         sink = 0.5 * r
         n_tick = 0
         last_mass = -10**18
-        obstacle_contact = front_edge = rear_edge = False
-        n_re = n_fe = 0.0
-        fine_s = sol.collision_fine_s
-        run_up_m = sol.ground_run_up_m
+        obstacle_contact = False
         minv2 = None
         unconverged = 0
-        kprev, fprev = None, None
-        vel_prev = qc_prev = None
-        dt_prev = dt
+        geo = (r, x0, x1, h, half_l, half_h, tick_s, sol.collision_fine_s, sol.ground_run_up_m,
+               sol.collision_impact_s, sol.collision_late_ticks)
+        policy_p, law_p, susp_p = policy.params, law.params, susp.params
+        mem = StepMemory()
+        memory = (mem.ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)
+        gap_s = sol.collision_gap_s
         while n_tick < max_ticks:
             t = n_tick * tick_s
             (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr) = read_state(
@@ -180,63 +170,24 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
                 cav = cav_cmd if lag_s <= 0.0 else cav + (cav_cmd - cav) * (
                     1.0 - math.exp(-dt / lag_s))
                 susp.set_damping(cav, n_ratio)
-            # --- step size from the features within reach of each wheel ---
-            sf, sr = hypot(vcfx, vcfz), hypot(vcrx, vcrz)
-            feat_f = contacts(cfx, cfz, r + policy.reach_m(sf), x0, x1, h)
-            feat_r = contacts(crx, crz, r + policy.reach_m(sr), x0, x1, h)
-            new_ticks = policy.ticks(r, ((feat_f, vcfx, vcfz, sf), (feat_r, vcrx, vcrz, sr)),
-                                     -vfx if front_edge else 0.0,
-                                     collision(events, t, front_edge, rear_edge, fine_s),
-                                     events.t2 is not None or x0 - cfx > run_up_m)
+            # --- step size and forces (compiled: surrogate.sim.stepforces) ---
+            if n_tick - last_mass >= (policy.base if obstacle_contact else mass_every):
+                M = mass_matrix(body, [X, Z, th, qfx, qfz, 0.0, qfx, qfz, 0.0, qrz, 0.0, qrz,
+                                       0.0], physicsClientId=client)
+                minv2 = reduced_inverse_mass(np.fromiter(chain(*M), float, N_JOINTS**2), S)
+                last_mass = n_tick
+            (new_ticks, front_touch, rear_touch, front_edge, rear_edge, airborne, strike, ok,
+             n_fo, n_ro, n_fg, n_rg, n_fe, n_re, q) = step_forces(
+                geo, policy_p, law_p, susp_p, susp.c_long, minv2, *memory, t, gap_s,
+                events.t2 is not None, X, Z, ct, st, vX, vZ, thd, qfx, qfz, vfx, vfz, wf,
+                qrz, vrz, wr, cfx, cfz, vcfx, vcfz, crx, crz, vcrx, vcrz)
             if new_ticks != ticks:
                 ticks = new_ticks
                 dt = ticks * tick_s
                 set_param(fixedTimeStep=dt, physicsClientId=client)
-            # --- contact forces (implicit over this step) ---
-            if n_tick - last_mass >= (policy.base if obstacle_contact else mass_every):
-                M = np.asarray(mass_matrix(body, [X, Z, th, qfx, qfz, 0.0, qfx, qfz, 0.0,
-                                                  qrz, 0.0, qrz, 0.0], physicsClientId=client))
-                minv2 = 2.0 * np.linalg.inv(S.T @ M @ S)
-                last_mass = n_tick
-            items = []
-            front_touch, front_edge = wheel_contacts(feat_f, cfx, cfz, vcfx, vcfz, thd + wf, r,
-                                                     X, Z, ct, st, True, items)
-            nf = len(items)
-            rear_touch, rear_edge = wheel_contacts(feat_r, crx, crz, vcrx, vcrz, thd + wr, r,
-                                                   X, Z, ct, st, False, items)
             obstacle_contact = front_touch or rear_touch
-            n_fo = n_ro = n_fg = n_rg = n_fe = n_re = 0.0
-            key = tuple((i < nf, it[5]) for i, it in enumerate(items))
-            vel = np.array((vX, vZ, thd, vfx, vfz, wf, vrz, wr))
-            dv_free = None if qc_prev is None else (
-                (vel - vel_prev) * (dt / dt_prev) - dt * (minv2 @ qc_prev))
-            J, fvec, ok = contact_forces(items, law, r, minv2, dt, susp.c_long, vfx,
-                                         dv_free=dv_free, warm=fprev if key == kprev else None)
-            kprev, fprev = key, fvec
             if not ok:
                 unconverged += 1
-            qc = J.T @ np.asarray(fvec)  # reduced generalised forces (one side)
-            vel_prev, qc_prev, dt_prev = vel, qc, dt
-            for i, it in enumerate(items):
-                fn, feat = fvec[2 * i], it[5]
-                if i < nf:
-                    if feat == GROUND:
-                        n_fg += fn
-                    else:
-                        n_fo += fn
-                        if feat in _FRONT_EDGE_FEATURES:
-                            n_fe += fn
-                elif feat == GROUND:
-                    n_rg += fn
-                else:
-                    n_ro += fn
-                    if feat in _FRONT_EDGE_FEATURES:
-                        n_re += fn
-            q_x, q_z, q_th = 2.0 * float(qc[0]), 2.0 * float(qc[1]), 2.0 * float(qc[2])
-            c_fl, c_fv, c_fw, c_rv, c_rw = (float(qc[3]), float(qc[4]), float(qc[5]),
-                                            float(qc[6]), float(qc[7]))
-            airborne = not items
-            strike = chassis_strikes(X, Z, ct, st, half_l, half_h, x0, x1, h)
             done = events.update(t, front_touch, rear_touch, n_re > 0.0, crx, airborne, strike,
                                  thd, vZ)
             # --- drive torque (same on four wheels) and suspension ---
@@ -244,9 +195,9 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
                 tau = tau_const
             else:
                 tau = ctrl.torque(0.5 * r * (wf + wr), dt)
-            f_long, f_fv, f_rv = susp.forces(qfx, vfx, qfz, vfz, qrz, vrz)
-            q_fl, q_fv, q_fw = c_fl + f_long, c_fv + f_fv, c_fw + tau
-            q_rv, q_rw = c_rv + f_rv, c_rw + tau
+            q_x, q_z, q_th, q_fl, q_fv, q_fw, q_rv, q_rw = q
+            q_fw += tau
+            q_rw += tau
             set_forces(body, all_joints, torque_mode,
                        forces=[q_x, q_z, q_th, q_fl, q_fv, q_fw, q_fl, q_fv, q_fw,
                                q_rv, q_rw, q_rv, q_rw], physicsClientId=client)

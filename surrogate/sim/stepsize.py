@@ -1,4 +1,4 @@
-"""The step-size policy: fine steps through impacts, coarse steps in free flight.
+"""The step-size policy: fine steps through impacts, coarse steps on open ground.
 
 Steps are whole numbers of ticks of ``time_step_s / impact_substeps``:
 
@@ -6,12 +6,13 @@ Steps are whole numbers of ticks of ``time_step_s / impact_substeps``:
   (the obstacle's faces and corners, its top, the ground) towards which it moves
   faster than ``impact_speed_m_s``: the first instants of a collision or a
   landing, where the contact damping (1e4 N s/m on a 0.3 kg wheel, time
-  constant 30 us) acts on a 15 m/s approach; and while a front wheel pressed on
+  constant 30 us) acts on a 15 m/s approach; while a front wheel pressed on
   the obstacle's edge shortens the suspension faster than ``impact_speed_m_s``
-  (the collision that CDWO measures: 1-15 ms), and while a wheel is pressed on
-  the obstacle's front edge within ``collision_fine_s`` of its collision's
-  start (the front from t1, the rear from t2_contact: the instants that end
-  CDWO and t2 are resolved at the fine step);
+  (the collision that CDWO measures: 1-15 ms); and for the first
+  ``collision_impact_s`` of each collision with the obstacle's front edge
+  (after it, at most ``collision_late_ticks`` ticks until ``collision_fine_s``
+  from its start, while the wheel is pressed on the edge: the instants that end
+  CDWO and t2; :mod:`surrogate.sim.stepforces` applies that cap);
 - **flight** (``impact_substeps * flight_step_multiple`` ticks): no terrain
   feature within reach of any wheel;
 - **ground** (``impact_substeps * ground_step_multiple`` ticks): every wheel
@@ -26,9 +27,11 @@ Steps are whole numbers of ticks of ``time_step_s / impact_substeps``:
 
 from __future__ import annotations
 
+from numba import njit
+
 from surrogate.sim.terrain import GROUND
 
-__all__ = ["StepPolicy"]
+__all__ = ["StepPolicy", "choose_ticks"]
 
 
 class StepPolicy:
@@ -51,29 +54,59 @@ class StepPolicy:
         """Radius beyond the wheel within which features are looked at."""
         return self.la_flight * speed_m_s + 10.0 * self.margin
 
+    @property
+    def params(self) -> tuple:
+        """``(fine, base, ground, flight, v_imp, la_imp, la_flight, margin)``, as
+        :func:`choose_ticks` takes them."""
+        return (self.fine, self.base, self.ground, self.flight, self.v_imp, self.la_imp,
+                self.la_flight, self.margin)
+
     def ticks(self, r, wheels, shortening_m_s: float = 0.0, collision: bool = False,
               open_ground: bool = False) -> int:
         """Ticks of the next step.
 
-        ``wheels`` is ``((features, vx, vz, speed), ...)``; ``shortening_m_s`` the
-        rate at which the front suspension shortens while its wheel is on the
-        obstacle's edge (0 otherwise); ``collision`` whether a wheel is in the
-        first part of its collision with the obstacle's edge; ``open_ground``
-        whether the vehicle is in its run-in or past t2 (the ground step applies only then).
+        ``wheels`` is ``((features, vx, vz, speed), (features, vx, vz, speed))`` for the
+        front and the rear wheel; ``shortening_m_s`` the rate at which the front
+        suspension shortens while its wheel is on the obstacle's edge (0 otherwise);
+        ``collision`` whether a wheel is in the first part of its collision with the
+        obstacle's edge; ``open_ground`` whether the vehicle is in its run-in or past t2
+        (the ground step applies only then).
         """
-        if collision or shortening_m_s > self.v_imp:
-            return self.fine
-        near = obstacle = False
-        for features, vx, vz, speed in wheels:
-            imp = r + self.la_imp * speed + self.margin
-            far = r + self.la_flight * speed + 10.0 * self.margin
-            for feat, dist, nx, nz in features:
-                if dist < imp and -(nx * vx + nz * vz) > self.v_imp:
-                    return self.fine
-                if dist < far:
-                    near = True
-                    if feat != GROUND:
-                        obstacle = True
-        if not near:
-            return self.flight
-        return self.ground if open_ground and not obstacle else self.base
+        (ff, vxf, vzf, sf), (fr, vxr, vzr, sr) = wheels
+        return choose_ticks(self.params, r, list(ff), vxf, vzf, sf, list(fr), vxr, vzr, sr,
+                            shortening_m_s, collision, open_ground)
+
+
+@njit(cache=True)
+def _wheel_ticks(p, r, features, vx, vz, speed):
+    # (fine?, near?, near an obstacle feature?) for one wheel
+    v_imp, la_imp, la_flight, margin = p[4], p[5], p[6], p[7]
+    imp = r + la_imp * speed + margin
+    far = r + la_flight * speed + 10.0 * margin
+    near = obstacle = False
+    for feat, dist, nx, nz in features:
+        if dist < imp and -(nx * vx + nz * vz) > v_imp:
+            return True, near, obstacle
+        if dist < far:
+            near = True
+            if feat != GROUND:
+                obstacle = True
+    return False, near, obstacle
+
+
+@njit(cache=True)
+def choose_ticks(p, r, feat_f, vxf, vzf, sf, feat_r, vxr, vzr, sr, shortening_m_s, collision,
+                 open_ground):
+    """:meth:`StepPolicy.ticks` compiled; ``p`` is :attr:`StepPolicy.params`."""
+    fine, base, ground, flight = p[0], p[1], p[2], p[3]
+    if collision or shortening_m_s > p[4]:
+        return fine
+    hit, near_f, obst_f = _wheel_ticks(p, r, feat_f, vxf, vzf, sf)
+    if hit:
+        return fine
+    hit, near_r, obst_r = _wheel_ticks(p, r, feat_r, vxr, vzr, sr)
+    if hit:
+        return fine
+    if not (near_f or near_r):
+        return flight
+    return ground if open_ground and not (obst_f or obst_r) else base

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+from numba import njit
+
 __all__ = ["contacts", "GROUND", "FRONT_FACE", "FRONT_CORNER", "TOP", "BACK_CORNER", "BACK_FACE"]
 
 GROUND, FRONT_FACE, FRONT_CORNER, TOP, BACK_CORNER, BACK_FACE = range(6)
@@ -31,6 +33,13 @@ def contacts(cx: float, cz: float, r: float, x0: float, x1: float, h: float) -> 
     >>> contacts(0.0, 0.07, 0.0745, 1.0, 2.0, 0.02)
     [(0, 0.07, 0.0, 1.0)]
     """
+    return list(terrain_contacts(float(cx), float(cz), float(r), float(x0), float(x1),
+                                 float(h)))
+
+
+@njit(cache=True)
+def terrain_contacts(cx, cz, r, x0, x1, h):
+    """:func:`contacts` compiled, for floats (the simulator's inner loop calls it)."""
     out = []
     if h <= 0.0:
         if cz < r:

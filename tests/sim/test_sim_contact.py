@@ -102,3 +102,39 @@ def test_static_penetration_inverts_the_spring_term():
     w = 10.0
     pen = LAW.static_penetration_m(w)
     assert LAW.k * pen**LAW.e == pytest.approx(w, rel=1e-12)
+
+
+def _random_contacts(n, seed=0):
+    """Contacts of the implicit solve: a penetration, start-of-step normal and slip
+    velocities, and a symmetric positive-definite 2 x 2 block of dt W."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    r = 0.0745
+    for _ in range(n):
+        pen = 10 ** rng.uniform(-7, -3.5)
+        bn, bt = rng.normal(0, 3.0), rng.normal(0, 5.0)
+        L = rng.normal(0, 1.0, (2, 2)) * 10 ** rng.uniform(-5, -2)
+        A = L @ L.T + np.eye(2) * 1e-7
+        yield r - pen, r, bn, bt, A[0, 0], A[0, 1], A[1, 0], A[1, 1]
+
+
+def test_compiled_contact_solve_satisfies_equation_1_and_the_friction_law():
+    """The compiled scalar solve returns forces that, at the end-of-step velocities
+    they produce, equal equation 1's normal force and the Adams friction force
+    written in this module."""
+    from surrogate.sim._kernel import solve_contact
+
+    checked = 0
+    for dist, r, bn, bt, ann, ant, atn, att in _random_contacts(400):
+        fn, ft = solve_contact(LAW.params, dist, r, bn, bt, ann, ant, atn, att)
+        vn = bn + ann * fn + ant * ft
+        vt = bt + atn * fn + att * ft
+        fn_law = impact_force(dist, vn, r, LAW.k, LAW.e, LAW.cmax, LAW.d)
+        assert fn >= 0.0
+        assert fn == pytest.approx(fn_law, rel=1e-8, abs=1e-6)
+        if fn > 1e-6:
+            mu = friction_coefficient(vt, LAW.mu_s, LAW.mu_d, LAW.vs, LAW.vd)
+            assert ft / fn == pytest.approx(mu, abs=1e-9)
+            checked += 1
+    assert checked > 100

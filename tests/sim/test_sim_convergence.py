@@ -95,3 +95,29 @@ def test_t2_is_after_the_rear_collision():
     assert tr["n_rear_edge"][i_c:i_2].max() > 1000.0  # an impact of kilonewtons
     assert np.all(tr["n_rear_edge"][i_2:i_2 + 5] == 0.0)
     assert -tr["theta_dot"][i_2] < -tr["theta_dot"][i_c] - 1.0
+
+
+def test_every_collision_gets_the_impact_steps():
+    """A vehicle thrown back by the obstacle that drives into it again gets, for its
+    second collision with the front edge, the steps of its first: one tick for
+    collision_impact_s, then at most collision_late_ticks while it touches the edge."""
+    cfg = SimConfig()
+    sol = cfg.solver
+    tick = sol.time_step_s / sol.impact_substeps
+    res = simulate(1.0 * WR, 15.0, 1.6, config=cfg)
+    tr = res.trajectory
+    t, dt, edge = tr["t"], tr["dt"], tr["front_edge"] > 0
+    starts = []
+    last = -np.inf
+    for i in np.flatnonzero(edge):
+        if t[i] - last > sol.collision_gap_s:
+            starts.append(i)
+        last = t[i]
+    assert res.row["status"] == "did-not-cross" and len(starts) >= 2, starts
+    for i0 in starts:
+        since = t - t[i0]
+        impact = (since >= 0) & (since <= sol.collision_impact_s) & edge
+        late = (since > sol.collision_impact_s) & (since <= sol.collision_fine_s) & edge
+        # the sample that first touches was chosen before the touch: the next ones
+        assert np.allclose(dt[impact][1:], tick), (t[i0], dt[impact][1:].max())
+        assert dt[late].max() <= sol.collision_late_ticks * tick * (1 + 1e-9), t[i0]
