@@ -128,7 +128,8 @@ class ContactLaw:
     @cached_property
     def params(self) -> tuple[float, ...]:
         """``(k, e, cmax, d, mu_s, mu_d, vs, vd)``, as the compiled contact solve takes them."""
-        return (self.k, self.e, self.cmax, self.d, self.mu_s, self.mu_d, self.vs, self.vd)
+        return tuple(float(x) for x in (self.k, self.e, self.cmax, self.d, self.mu_s,
+                                         self.mu_d, self.vs, self.vd))
 
     def normal(self, dist: float, dist_rate: float, radius: float) -> float:
         """Normal force for a wheel centre at ``dist`` from a contact feature."""

@@ -211,8 +211,9 @@ class Suspension:
     def params(self) -> tuple:
         """``(k_long, free_long, k_v, c_v, k_s, c_s, long_lo, long_hi, vert_lo, vert_hi)``,
         as :func:`suspension_forces` takes them."""
-        return (self.k_long, self.free_long, self.k_v, self.c_v, self.k_s, self.c_s,
-                self.long_lo, self.long_hi, self.vert_lo, self.vert_hi)
+        return tuple(float(x) for x in (self.k_long, self.free_long, self.k_v, self.c_v,
+                                         self.k_s, self.c_s, self.long_lo, self.long_hi,
+                                         self.vert_lo, self.vert_hi))
 
     def forces(self, qfx, vfx, qfz, vfz, qrz, vrz):
         """Generalised forces on (long_f, vert_f, vert_r) of one side.

@@ -141,8 +141,9 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
         obstacle_contact = False
         minv2 = None
         unconverged = 0
-        geo = (r, x0, x1, h, half_l, half_h, tick_s, sol.collision_fine_s, sol.ground_run_up_m,
-               sol.collision_impact_s, sol.collision_late_ticks)
+        geo = (*(float(x) for x in (r, x0, x1, h, half_l, half_h, tick_s, sol.collision_fine_s,
+                                    sol.ground_run_up_m, sol.collision_impact_s)),
+               int(sol.collision_late_ticks))
         policy_p, law_p, susp_p = policy.params, law.params, susp.params
         mem = StepMemory()
         memory = (mem.ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)

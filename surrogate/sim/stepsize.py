@@ -58,8 +58,8 @@ class StepPolicy:
     def params(self) -> tuple:
         """``(fine, base, ground, flight, v_imp, la_imp, la_flight, margin)``, as
         :func:`choose_ticks` takes them."""
-        return (self.fine, self.base, self.ground, self.flight, self.v_imp, self.la_imp,
-                self.la_flight, self.margin)
+        return (int(self.fine), int(self.base), int(self.ground), int(self.flight),
+                float(self.v_imp), float(self.la_imp), float(self.la_flight), float(self.margin))
 
     def ticks(self, r, wheels, shortening_m_s: float = 0.0, collision: bool = False,
               open_ground: bool = False) -> int:
