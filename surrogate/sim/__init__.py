@@ -17,7 +17,6 @@ from surrogate.errors import InputError
 from surrogate.sim.columns import DATASET_COLUMNS
 from surrogate.sim.config import SimConfig, load_sim_config
 from surrogate.sim.metrics import compute_metrics, time_series
-from surrogate.sim.stepper import run_trial
 from surrogate.sim.trajectory import Trajectory, Trial
 
 __all__ = [
@@ -98,6 +97,8 @@ def simulate(ho_m: float, vc_m_s: float, cav_ns_mm: float, tau_nm: float | None 
     """
     cfg = config or SimConfig()
     trial = validate_trial(ho_m, vc_m_s, cav_ns_mm, tau_nm, cfg)
+    from surrogate.sim.stepper import run_trial  # compiled code: imported on first use
+
     traj = run_trial(trial, cfg)
     return CrossingResult(row=compute_metrics(traj), trajectory=traj)
 
@@ -114,6 +115,8 @@ def simulate_row(trial: dict, config: SimConfig | None = None) -> dict:
         tau = None
     cfg = config or SimConfig()
     t = validate_trial(trial["ho_m"], trial["vc_m_s"], trial["cav_ns_mm"], tau, cfg)
+    from surrogate.sim.stepper import run_trial
+
     try:
         traj = run_trial(t, cfg)
     except Exception as exc:  # a physics-engine failure must not stop a campaign
