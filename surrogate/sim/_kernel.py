@@ -8,12 +8,12 @@ equations are written, compiled once per machine (``cache=True``).
 
 from __future__ import annotations
 
-from numba import njit
+from surrogate.sim._jit import compiled
 
 __all__ = ["solve_contact", "gauss_seidel"]
 
 
-@njit(cache=True)
+@compiled
 def _friction(v, mu_s, mu_d, vs, vd):
     # Adams contact friction (contact.friction_coefficient), STEP pieces inlined
     a = abs(v)
@@ -31,7 +31,7 @@ def _friction(v, mu_s, mu_d, vs, vd):
     return -mu_d * sign
 
 
-@njit(cache=True)
+@compiled
 def _normal(m, spring, c, bn, ann, ant):
     den = 1.0 + c * (ann + ant * m)
     if den <= 1e-12:
@@ -40,14 +40,14 @@ def _normal(m, spring, c, bn, ann, ant):
     return fn if fn > 0.0 else 0.0
 
 
-@njit(cache=True)
+@compiled
 def _residual(m, spring, c, bn, bt, ann, ant, atn, att, mu_s, mu_d, vs, vd):
     fn = _normal(m, spring, c, bn, ann, ant)
     v = bt + (atn + att * m) * fn
     return m - _friction(v, mu_s, mu_d, vs, vd), fn
 
 
-@njit(cache=True)
+@compiled
 def solve_contact(law, dist, r, bn, bt, ann, ant, atn, att):
     """Implicit forces (Fn, Ft) of one contact given the other contacts' forces.
 
@@ -99,7 +99,7 @@ def solve_contact(law, dist, r, bn, bt, ann, ant, atn, att):
     return fn, m * fn
 
 
-@njit(cache=True)
+@compiled
 def gauss_seidel(law, r, dists, A, v0, f, damper_c, tol, max_sweeps):
     """Block Gauss-Seidel sweeps over the contacts (exact per contact) and the
     linear damper row (the last), updating ``f`` in place; returns whether the

@@ -225,7 +225,10 @@ class SolverConfig:
     )
     collision_gap_s: float = spec(
         1e-3, doc="A collision ends when its normal force has stayed zero for this long (its "
-        "end is the start of that interval): a momentary release does not end it.",
+        "end is the start of that interval, the rear one's is t2): a momentary release "
+        "does not end it. For the step sizes a wheel's contact with the obstacle's front "
+        "edge (within its radius, whatever the force) that follows this long without one "
+        "starts a new collision window.",
         range=(0.0, 1.0),
     )
     mass_matrix_interval_steps: int = spec(

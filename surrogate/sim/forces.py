@@ -8,8 +8,8 @@ vert_f, wheel_f, vert_r, wheel_r. Left and right wheels are mirror images.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from surrogate.sim._jit import compiled
 from surrogate.sim._kernel import gauss_seidel
 from surrogate.sim.model import N_JOINTS
 from surrogate.sim.terrain import BACK_CORNER, BACK_FACE, FRONT_CORNER, FRONT_FACE, GROUND
@@ -27,7 +27,7 @@ _FRONT_EDGE = frozenset({FRONT_FACE, FRONT_CORNER})
 MAX_CONTACTS = 4
 
 
-@njit(cache=True)
+@compiled
 def wheel_contacts(features, cx, cz, vx, vz, omega, r, ox, oz, ct, st, front, k, dists, feats,
                    J, v0):
     """Write the contacts of one wheel from slot ``k`` on; return
@@ -46,6 +46,8 @@ def wheel_contacts(features, cx, cz, vx, vz, omega, r, ox, oz, ct, st, front, k,
     for feat, dist, nx, nz in features:
         if dist >= r:
             continue
+        if k >= MAX_CONTACTS:
+            raise ValueError("more contacts than MAX_CONTACTS")
         if feat != GROUND:
             touch = True
             if feat == FRONT_FACE or feat == FRONT_CORNER:
@@ -80,7 +82,7 @@ for _k, _js in enumerate(_REDUCED):
         REDUCED_MAP[_j, _k] = 1.0
 
 
-@njit(cache=True)
+@compiled
 def reduced_inverse_mass(m_flat, S):
     """Twice the inverse of the mass matrix reduced to one side, 2 (S^T M S)^-1, from
     pybullet's 13 x 13 mass matrix ``M`` flattened row by row."""
@@ -88,7 +90,7 @@ def reduced_inverse_mass(m_flat, S):
     return 2.0 * np.linalg.inv(S.T @ M @ S)
 
 
-@njit(cache=True)
+@compiled
 def contact_forces(law, r, m, dists, J, v0, minv2, dt, damper_c, damper_v, dv_free, f,
                    tol=1e-9, max_sweeps=50):
     """Contact forces of equation 1 with Adams friction and the front longitudinal
@@ -108,9 +110,9 @@ def contact_forces(law, r, m, dists, J, v0, minv2, dt, damper_c, damper_v, dv_fr
     observed acceleration less the implicit forces' part; without it a damper
     balancing a steady force would lag by the factor 1 + c dt W. F = Phi(v0 + dt W F)
     is solved row block by row block (block
-    Gauss-Seidel, exact per contact and for the linear damper), started from the
-    previous step's forces (``warm``). As dt -> 0 the forces tend to equation 1
-    and -c_AV v at the current state.
+    Gauss-Seidel, exact per contact and for the linear damper), started from
+    ``f`` (the previous step's forces when its contacts were the same). As
+    dt -> 0 the forces tend to equation 1 and -c_AV v at the current state.
 
     Parameters
     ----------
@@ -121,7 +123,8 @@ def contact_forces(law, r, m, dists, J, v0, minv2, dt, damper_c, damper_v, dv_fr
         (:func:`wheel_contacts`).
     J, v0 : ndarray
         Jacobian rows and start-of-step velocities; row ``2m`` is set here to the
-        front slider coordinate's, with velocity ``damper_v``.
+        front slider coordinate's, with velocity ``damper_v``, and ``J dv_free`` is
+        added to ``v0`` in place.
     damper_c, damper_v : float
         Damping of the front slider coordinate (N s/m) and its velocity (m/s).
     dv_free : ndarray (8,)
@@ -163,7 +166,7 @@ def contact_forces(law, r, m, dists, J, v0, minv2, dt, damper_c, damper_v, dv_fr
     return gauss_seidel(law, r, dists[:m], A, v0, f[:n], damper_c, tol, max_sweeps)
 
 
-@njit(cache=True)
+@compiled
 def stop_force(q, qd, lo, hi, k, c):
     """One-sided bump-stop force on coordinate q outside [lo, hi]."""
     if q > hi:
@@ -224,7 +227,7 @@ class Suspension:
         return suspension_forces(self.params, qfx, vfx, qfz, vfz, qrz, vrz)
 
 
-@njit(cache=True)
+@compiled
 def suspension_forces(sp, qfx, vfx, qfz, vfz, qrz, vrz):
     """:meth:`Suspension.forces` compiled; ``sp`` is :attr:`Suspension.params`."""
     k_long, free_long, k_v, c_v, k_s, c_s, long_lo, long_hi, vert_lo, vert_hi = sp

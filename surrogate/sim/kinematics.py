@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from surrogate.sim._jit import compiled
 
 __all__ = ["read_state", "wheel_centres", "chassis_strikes"]
 
@@ -35,7 +35,7 @@ def wheel_centres(X, Z, vX, vZ, thd, ct, st, qfx, qfz, vfx, vfz, qrz, vrz, ax_f,
             vX + thd * drz + st * vrz, vZ - thd * drx + ct * vrz)
 
 
-@njit(cache=True)
+@compiled
 def chassis_strikes(X, Z, ct, st, half_length, half_height, x0, x1, h) -> bool:
     """Whether a corner of the chassis box (centred on the CoG) is below the terrain.
 

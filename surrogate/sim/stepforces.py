@@ -19,8 +19,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from surrogate.sim._jit import compiled
 from surrogate.sim.forces import (
     MAX_CONTACTS,
     contact_forces,
@@ -57,7 +57,7 @@ class StepMemory:
         self.f = np.zeros(_ROWS)
 
 
-@njit(cache=True)
+@compiled
 def step_forces(geo, policy, law, susp, c_long, minv2, ints, floats, dists, feats, J, v0, f,
                 t, gap_s, past_t2, X, Z, ct, st, vX, vZ, thd, qfx, qfz, vfx, vfz,
                 wf, qrz, vrz, wr, cfx, cfz, vcfx, vcfz, crx, crz, vcrx, vcrz):

@@ -147,13 +147,13 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
         policy_p, law_p, susp_p = policy.params, law.params, susp.params
         mem = StepMemory()
         memory = (mem.ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)
-        gap_s = sol.collision_gap_s
+        gap_s = float(sol.collision_gap_s)
         while n_tick < max_ticks:
             t = n_tick * tick_s
             (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr) = read_state(
                 get_states(body, READ_JOINTS, physicsClientId=client))
-            if not (isfinite(X) and isfinite(Z) and isfinite(th) and isfinite(qfx)
-                    and isfinite(vX) and isfinite(thd) and isfinite(vfx)):
+            if not isfinite(X + Z + th + vX + vZ + thd + qfx + qfz + vfx + vfz + wf + qrz
+                            + vrz + wr):
                 status, message = "diverged", f"non-finite state at t={t:.5f} s"
                 break
             ct, st = cos(th), sin(th)

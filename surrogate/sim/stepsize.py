@@ -27,11 +27,15 @@ Steps are whole numbers of ticks of ``time_step_s / impact_substeps``:
 
 from __future__ import annotations
 
-from numba import njit
+from numba import types
+from numba.typed import List
 
+from surrogate.sim._jit import compiled
 from surrogate.sim.terrain import GROUND
 
 __all__ = ["StepPolicy", "choose_ticks"]
+
+_FEATURE = types.Tuple((types.int64, types.float64, types.float64, types.float64))
 
 
 class StepPolicy:
@@ -73,11 +77,20 @@ class StepPolicy:
         (the ground step applies only then).
         """
         (ff, vxf, vzf, sf), (fr, vxr, vzr, sr) = wheels
-        return choose_ticks(self.params, r, list(ff), vxf, vzf, sf, list(fr), vxr, vzr, sr,
-                            shortening_m_s, collision, open_ground)
+        return choose_ticks(self.params, float(r), _features(ff), float(vxf), float(vzf),
+                            float(sf), _features(fr), float(vxr), float(vzr), float(sr),
+                            float(shortening_m_s), bool(collision), bool(open_ground))
 
 
-@njit(cache=True)
+def _features(features):
+    # a typed list, so that a wheel with no feature near it (an empty list) is typed too
+    out = List.empty_list(_FEATURE)
+    for feat, dist, nx, nz in features:
+        out.append((int(feat), float(dist), float(nx), float(nz)))
+    return out
+
+
+@compiled
 def _wheel_ticks(p, r, features, vx, vz, speed):
     # (fine?, near?, near an obstacle feature?) for one wheel
     v_imp, la_imp, la_flight, margin = p[4], p[5], p[6], p[7]
@@ -94,7 +107,7 @@ def _wheel_ticks(p, r, features, vx, vz, speed):
     return False, near, obstacle
 
 
-@njit(cache=True)
+@compiled
 def choose_ticks(p, r, feat_f, vxf, vzf, sf, feat_r, vxr, vzr, sr, shortening_m_s, collision,
                  open_ground):
     """:meth:`StepPolicy.ticks` compiled; ``p`` is :attr:`StepPolicy.params`."""

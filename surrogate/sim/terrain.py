@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from surrogate.sim._jit import compiled
 
 __all__ = ["contacts", "GROUND", "FRONT_FACE", "FRONT_CORNER", "TOP", "BACK_CORNER", "BACK_FACE"]
 
@@ -37,7 +37,7 @@ def contacts(cx: float, cz: float, r: float, x0: float, x1: float, h: float) -> 
                                  float(h)))
 
 
-@njit(cache=True)
+@compiled
 def terrain_contacts(cx, cz, r, x0, x1, h):
     """:func:`contacts` compiled, for floats (the simulator's inner loop calls it)."""
     out = []
