@@ -3,7 +3,7 @@
 :func:`gauss_seidel` solves the implicit contact and damper forces of one step
 (see :func:`surrogate.sim.forces.contact_forces`); :func:`solve_contact` is one
 contact's exact scalar solve. Both are plain float arithmetic in the order the
-equations are written, compiled once per machine (``cache=True``).
+equations are written, compiled once per version of the source (``surrogate.sim._jit``).
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ suspension's (``surrogate.sim.forces.suspension_forces``) and checks for a
 chassis strike. What it carries from step to step (the previous forces for
 the warm start, velocities and implicit forces for the free-motion estimate,
 the start of each wheel's last collision) lives in a ``StepMemory``. Each
-function is compiled with numba once per machine (``cache=True``).
+function is compiled with numba once per version of the source (``surrogate.sim._jit``).
 """
 
 from __future__ import annotations
