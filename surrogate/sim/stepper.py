@@ -202,12 +202,13 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
             set_forces(body, all_joints, torque_mode,
                        forces=[q_x, q_z, q_th, q_fl, q_fv, q_fw, q_fl, q_fv, q_fw,
                                q_rv, q_rw, q_rv, q_rw], physicsClientId=client)
-            if not done and events.at_rest(t, (vX, vZ, thd, vfx, vfz, vrz), (wf, wr, tau)):
+            if (not done and events.t1 is not None
+                    and events.at_rest(t, (vX, vZ, thd, vfx, vfz, vrz), (wf, wr, tau))):
                 done = True
+            # flags are bools here; the array below makes them 0.0 / 1.0
             append((t, X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr, tau,
-                    n_fo, n_ro, n_fg, n_rg, float(front_touch), float(rear_touch), dt,
-                    float(front_edge), float(rear_edge), n_fe, n_re, float(airborne),
-                    float(strike), cav))
+                    n_fo, n_ro, n_fg, n_rg, front_touch, rear_touch, dt,
+                    front_edge, rear_edge, n_fe, n_re, airborne, strike, cav))
             if done:
                 message = events.stop_reason
                 break
