@@ -17,6 +17,7 @@ every stage up to date.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -425,6 +426,18 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
             log.warning("manifest %s is not a manifest; every stage reruns", manifest_path)
             manifest = {"stages": {}}
     records = []
+    # the DoE and verify stages start their local worker processes once
+    with contextlib.ExitStack() as workers:
+        if not scheduler:
+            from surrogate.doe import shared_workers
+
+            workers.enter_context(shared_workers())
+        _run_stages(ctx, manifest, manifest_path, only, force, records)
+    return PipelineResult(ctx.run_dir, records)
+
+
+def _run_stages(ctx, manifest, manifest_path, only, force, records) -> None:
+    study = ctx.study
     for stage in STAGES:
         if only is not None and stage.name != only:
             continue
@@ -463,4 +476,3 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
         tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True))
         os.replace(tmp, manifest_path)
         records.append(StageRecord(stage.name, "ran", seconds))
-    return PipelineResult(ctx.run_dir, records)

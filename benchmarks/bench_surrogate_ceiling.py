@@ -1,0 +1,112 @@
+"""How close flexible surrogates, fitted on the same trials, get to the closed loop.
+
+Run: python benchmarks/bench_surrogate_ceiling.py VERIFY.csv DATASET.csv [DATASET.csv ...]
+                                  [--extra DATASET.csv ...] [--seed 0]
+VERIFY.csv is the per-point file of ``surrogate verify`` (the simulated
+closed-loop metrics, the decisions and the fits' predictions); the datasets
+are DoE datasets (``surrogate doe`` output). Two models that do not share the
+polynomials' structure are fitted on every ``"ok"`` trial of the datasets, over
+(hO / wheel radius, vc, c_AV, tau, hold-speed flag) jointly, hO continuous:
+an extremely randomised forest (``sklearn.ensemble.ExtraTreesRegressor``, 300
+trees) and a Gaussian process with an anisotropic RBF kernel and a white-noise
+term (``GaussianProcessRegressor``, inputs standardised, up to 1600 trials).
+Each predicts the closed-loop points at the decisions the closed loop took,
+and the script prints, per metric, the closed-loop prediction error (mean
+absolute error over mean absolute simulated value, as ``surrogate verify``
+reports it) of the fits next to these two. With ``--extra`` it repeats the
+fit with the extra datasets added, to show what more data buys.
+
+Example, the main job's campaign and then 1200 more trials at continuous heights
+(``benchmarks/designs/dense_constant.toml``, ``dense_hold.toml``, run with
+``surrogate doe``, about 3.5 min on 2 workers)::
+
+    python benchmarks/bench_surrogate_ceiling.py runs/paper/verify/verify.csv \\
+        runs/paper/doe/dataset.csv runs/paper/doe/campaign.csv \\
+        --extra dense_constant.csv dense_hold.csv
+"""
+
+import argparse
+import warnings
+
+import numpy as np
+import pandas as pd
+from sklearn.ensemble import ExtraTreesRegressor
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+from sklearn.preprocessing import StandardScaler
+
+from surrogate.sim.config import SimConfig
+
+METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m", "landing_pitch_deg")
+GP_MAX_TRIALS = 1600
+
+
+def _inputs(df: pd.DataFrame, radius_m: float) -> np.ndarray:
+    hold = df["torque_policy"].eq("hold-speed").to_numpy()
+    tau = np.where(hold, 0.0, pd.to_numeric(df["tau_nm"], errors="coerce").fillna(0.0))
+    return np.column_stack([df["ho_m"] / radius_m, df["vc_m_s"], df["cav_ns_mm"], tau,
+                            hold.astype(float)])
+
+
+def _error(actual, predicted) -> float:
+    keep = np.isfinite(actual) & np.isfinite(predicted)
+    return float(np.abs(actual[keep] - predicted[keep]).mean() / np.abs(actual[keep]).mean())
+
+
+def _models(seed: int, n: int):
+    yield "forest", ExtraTreesRegressor(n_estimators=300, random_state=seed, n_jobs=1)
+    if n <= GP_MAX_TRIALS:
+        kernel = ConstantKernel(1.0) * RBF(np.ones(5)) + WhiteKernel(0.1)
+        yield "GP", GaussianProcessRegressor(kernel, normalize_y=True, random_state=seed)
+
+
+def _row(label, train, closed, radius_m, seed):
+    Xc = _inputs(closed, radius_m)
+    cells = []
+    for m in METRICS:
+        y = pd.to_numeric(train[m], errors="coerce").to_numpy(float)
+        keep = np.isfinite(y)
+        X = _inputs(train, radius_m)[keep]
+        scaler = StandardScaler().fit(X)
+        errs = {}
+        for name, model in _models(seed, int(keep.sum())):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                model.fit(scaler.transform(X), y[keep])
+            errs[name] = _error(closed[m].to_numpy(float), model.predict(scaler.transform(Xc)))
+        cells.append(errs)
+    print(f"{label}: {len(train)} trials")
+    for m, errs in zip(METRICS, cells, strict=True):
+        fits = _error(closed[m].to_numpy(float), closed[f"{m}_predicted"].to_numpy(float)) \
+            if f"{m}_predicted" in closed else float("nan")
+        others = "  ".join(f"{k} {v:7.1%}" for k, v in errs.items())
+        print(f"  {m:22s} fits {fits:7.1%}  {others}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("verify")
+    ap.add_argument("datasets", nargs="+")
+    ap.add_argument("--extra", nargs="*", default=[])
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    radius_m = SimConfig().vehicle.wheel_radius_m
+    closed = pd.read_csv(args.verify)
+    closed = closed[closed["status"] == "ok"].reset_index(drop=True)
+    print(f"{len(closed)} closed-loop points; prediction error = mean |error| / "
+          "mean |simulated|")
+
+    def read(paths):
+        df = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
+        return df[df["status"] == "ok"].reset_index(drop=True)
+
+    _row("the datasets", read(args.datasets), closed, radius_m, args.seed)
+    if args.extra:
+        _row("with the extra datasets", read(args.datasets + args.extra), closed, radius_m,
+             args.seed)
+
+
+if __name__ == "__main__":
+    main()
