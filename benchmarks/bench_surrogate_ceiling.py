@@ -14,7 +14,10 @@ Each predicts the closed-loop points at the decisions the closed loop took,
 and the script prints, per metric, the closed-loop prediction error (mean
 absolute error over mean absolute simulated value, as ``surrogate verify``
 reports it) of the fits next to these two. With ``--extra`` it repeats the
-fit with the extra datasets added, to show what more data buys.
+fit with the extra datasets added, to show what more data buys. With
+``--fits`` it also evaluates the fits at the five heights and interpolates
+between them in other ways than the surfaces' linear one (monotone cubic
+PCHIP, Akima, natural cubic spline, nearest height).
 
 Example, the main job's campaign and then 1200 more trials at continuous heights
 (``benchmarks/designs/dense_constant.toml``, ``dense_hold.toml``, run with
@@ -22,14 +25,16 @@ Example, the main job's campaign and then 1200 more trials at continuous heights
 
     python benchmarks/bench_surrogate_ceiling.py runs/paper/verify/verify.csv \\
         runs/paper/doe/dataset.csv runs/paper/doe/campaign.csv \\
-        --extra dense_constant.csv dense_hold.csv
+        --extra dense_constant.csv dense_hold.csv --fits runs/paper/fit/fits.json
 """
 
 import argparse
+import math
 import warnings
 
 import numpy as np
 import pandas as pd
+from scipy.interpolate import Akima1DInterpolator, CubicSpline, PchipInterpolator
 from sklearn.ensemble import ExtraTreesRegressor
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
@@ -84,6 +89,34 @@ def _row(label, train, closed, radius_m, seed):
         print(f"  {m:22s} fits {fits:7.1%}  {others}")
 
 
+def _between_heights(fits_path, closed) -> None:
+    from surrogate.optimise.fits import load_fits
+
+    fits = load_fits(fits_path)
+    levels = np.asarray(fits.ho_levels_m, float)
+    schemes = {
+        "linear": lambda y, h: np.interp(h, levels, y),
+        "PCHIP": lambda y, h: PchipInterpolator(levels, y)(h),
+        "Akima": lambda y, h: Akima1DInterpolator(levels, y)(h),
+        "natural spline": lambda y, h: CubicSpline(levels, y, bc_type="natural")(h),
+        "nearest": lambda y, h: y[np.argmin(np.abs(levels - h))],
+    }
+    print("between the fitted heights, other interpolations of the fits:")
+    for m in METRICS[:4]:
+        got = {k: [] for k in schemes}
+        for r in closed.itertuples():
+            tau = float(r.tau_nm)
+            name = m + "@tau" if math.isfinite(tau) else m
+            cols = {"vc_m_s": r.vc_m_s, "cav_ns_mm": r.cav_ns_mm, "tau_nm": tau}
+            X = [[cols[k] for k in fits.variables(name)]]
+            y = np.array([float(fits.predict(name, float(h), X)[0]) for h in levels])
+            for k, f in schemes.items():
+                got[k].append(float(f(y, float(r.ho_m))))
+        a = closed[m].to_numpy(float)
+        cells = "  ".join(f"{k} {_error(a, np.array(v)):7.1%}" for k, v in got.items())
+        print(f"  {m:22s} {cells}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -91,6 +124,7 @@ def main() -> None:
     ap.add_argument("datasets", nargs="+")
     ap.add_argument("--extra", nargs="*", default=[])
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--fits")
     args = ap.parse_args()
     radius_m = SimConfig().vehicle.wheel_radius_m
     closed = pd.read_csv(args.verify)
@@ -102,6 +136,8 @@ def main() -> None:
         df = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
         return df[df["status"] == "ok"].reset_index(drop=True)
 
+    if args.fits:
+        _between_heights(args.fits, closed)
     _row("the datasets", read(args.datasets), closed, radius_m, args.seed)
     if args.extra:
         _row("with the extra datasets", read(args.datasets + args.extra), closed, radius_m,
