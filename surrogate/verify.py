@@ -131,6 +131,10 @@ class VerifyReport:
                          f"{d['hi']:+.4g}], mean abs {d['mean_abs']:.4g}, rel. mean abs "
                          f"{100 * d['rel_mean_abs']:.1f}% [{100 * d['rel_mean_abs_lo']:.1f}, "
                          f"{100 * d['rel_mean_abs_hi']:.1f}]")
+        for band, d in (s.get("prediction_error_by_band") or {}).items():
+            errs = ", ".join(f"{m} {100 * v:.1f}%" for m, v in d.items()
+                             if m != "n" and math.isfinite(v))
+            lines.append(f"  rel. mean abs prediction error at {band} (n {d['n']}): {errs}")
         return "\n".join(lines)
 
 
@@ -191,6 +195,28 @@ def _predict(fits, table, vc, ho, cav, tau, metrics):
         if m in table.frame.columns:
             pred[m] = lookup(table.grid(m).astype(float), table.vc_m_s, table.ho_m, vc, ho, 0.0)
     return pred, "table"
+
+
+def _relative_error(actual, predicted) -> float:
+    """Mean absolute error over mean absolute actual value (NaN without points)."""
+    keep = np.isfinite(actual) & np.isfinite(predicted)
+    if not keep.any():
+        return math.nan
+    return float(np.abs(actual[keep] - predicted[keep]).mean()
+                 / max(float(np.abs(actual[keep]).mean()), 1e-300))
+
+
+def _error_by_band(df, t_ok, pred, levels_m, wheel_radius_m) -> dict:
+    """Relative prediction error of each metric between each pair of fitted heights."""
+    h = df["ho_m"].to_numpy(float)
+    out = {}
+    for i, (a, b) in enumerate(zip(levels_m[:-1], levels_m[1:], strict=True)):
+        sel = t_ok & (h <= b) & ((h >= a) if i == 0 else (h > a))
+        name = f"{100 * a / wheel_radius_m:.0f}-{100 * b / wheel_radius_m:.0f} % wr"
+        out[name] = {"n": int(sel.sum()), **{
+            m: _relative_error(df.loc[sel, m].to_numpy(float), np.asarray(p, float)[sel])
+            for m, p in pred.items()}}
+    return out
 
 
 def _fraction(flags, n=None):
@@ -462,6 +488,8 @@ def verify_table(table, n: int = 200, seed: int = 0, sim_config=None, fits=None,
                    "mean_abs": float(np.abs(e).mean()),
                    "rel_mean_abs": float(np.abs(e).mean() / den),
                    "rel_mean_abs_lo": alo / den, "rel_mean_abs_hi": ahi / den, "n": int(e.size)}
+    perr_bands = ({} if fits is None else
+                  _error_by_band(df, t_ok, pred, np.asarray(fits.ho_levels_m, float), r))
     b_ok = (df["status_baseline"] == "ok").to_numpy()
     ok = t_ok & b_ok
     nw = _fraction(df["no_worse"].to_numpy(bool))
@@ -504,6 +532,7 @@ def verify_table(table, n: int = 200, seed: int = 0, sim_config=None, fits=None,
         "rates": rates,
         "policy_constant_fraction": float((df["torque_policy"] == "constant").mean()),
         "prediction_error": perr,
+        "prediction_error_by_band": perr_bands,
         "baseline": f"c_AV = {cav_max:g} N s/mm (maximum damping), hold-speed torque, "
                     "through the same closed loop",
         "tie_tolerance": TIE_TOLERANCE,

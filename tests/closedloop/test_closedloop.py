@@ -259,3 +259,23 @@ def test_the_controller_enters_the_trial_key_and_the_table_path_does_not():
     k3 = trial_key({**base, "controller": lagged, "controller_table": "/a/t.csv"}, cfg, "1", fn)
     assert k1 == k2 and len({k0, k1, k3}) == 3
     assert k0 == trial_key(dict(base, controller=None), cfg, "1", fn)
+
+
+def test_prediction_error_by_band_partitions_the_points(table):
+    rep = verify_table(_tuned(table), 40, seed=4, fits=demo_fits(), simulate=fake_simulate)
+    bands = rep.summary["prediction_error_by_band"]
+    levels = np.asarray(demo_fits().ho_levels_m, float)
+    assert len(bands) == levels.size - 1
+    pts = rep.points
+    assert sum(d["n"] for d in bands.values()) == int((pts["status"] == "ok").sum())
+    # band i holds the heights in (levels[i], levels[i + 1]], the first one closed
+    band_of = np.clip(np.searchsorted(levels, pts["ho_m"].to_numpy(), side="left") - 1,
+                      0, levels.size - 2)
+    for i, d in enumerate(bands.values()):
+        sel = band_of == i
+        assert d["n"] == int(sel.sum())
+        for m in ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m"):
+            a, p = pts.loc[sel, m], pts.loc[sel, f"{m}_predicted"]
+            want = (a - p).abs().mean() / a.abs().mean() if sel.any() else math.nan
+            assert d[m] == pytest.approx(want, nan_ok=True)
+    assert "prediction error at" in rep.text()
