@@ -110,8 +110,11 @@ def main() -> None:
         d = 0.5 * (np.abs(runs[1][m].to_numpy(float) - a)
                    + np.abs(runs[2][m].to_numpy(float) - a))
         o = opened[m].to_numpy(float)
+        at = ok.copy()
+        if m == "landing_pitch_deg" and "lands_on_wheels" in base:  # as surrogate verify
+            at &= base["lands_on_wheels"].to_numpy(bool)
         for lo, hi in ((0.0, 1.0),) + BANDS_WR:
-            sel = (ok & np.isfinite(a) & np.isfinite(p) & np.isfinite(d) & np.isfinite(o)
+            sel = (at & np.isfinite(a) & np.isfinite(p) & np.isfinite(d) & np.isfinite(o)
                    & (wr > lo) & (wr <= hi))
             band = "all" if (lo, hi) == (0.0, 1.0) else f"{lo:.1f}-{hi:.1f}"
             _line(m, band, sel, a, p, d, o)

@@ -13,7 +13,9 @@ term (``GaussianProcessRegressor``, inputs standardised, up to 1600 trials).
 Each predicts the closed-loop points at the decisions the closed loop took,
 and the script prints, per metric, the closed-loop prediction error (mean
 absolute error over mean absolute simulated value, as ``surrogate verify``
-reports it) of the fits next to these two. With ``--extra`` it repeats the
+reports it) of the fits next to these two; the landing pitch is fitted and
+compared on the landings on wheels only, as the fits and ``surrogate verify``
+do. With ``--extra`` it repeats the
 fit with the extra datasets added, to show what more data buys. With
 ``--fits`` it also evaluates the fits at the five heights and interpolates
 between them in other ways than the surfaces' linear one (monotone cubic
@@ -42,6 +44,7 @@ from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 from sklearn.preprocessing import StandardScaler
 
 from surrogate.sim.config import SimConfig
+from surrogate.surfaces.dataset import lands_on_wheels
 
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m", "landing_pitch_deg")
 GP_MAX_TRIALS = 1600
@@ -66,24 +69,36 @@ def _models(seed: int, n: int):
         yield "GP", GaussianProcessRegressor(kernel, normalize_y=True, random_state=seed)
 
 
+def _landed(df: pd.DataFrame, m: str) -> np.ndarray:
+    """Rows a metric is compared on: all, but for the landing pitch the landings on wheels
+    (as the fits and ``surrogate verify`` do)."""
+    if m != "landing_pitch_deg" or "lands_on_wheels" not in df:
+        return np.ones(len(df), bool)
+    return lands_on_wheels(df).to_numpy(bool)
+
+
 def _row(label, train, closed, radius_m, seed):
     Xc = _inputs(closed, radius_m)
     cells = []
     for m in METRICS:
         y = pd.to_numeric(train[m], errors="coerce").to_numpy(float)
-        keep = np.isfinite(y)
+        keep = np.isfinite(y) & _landed(train, m)
         X = _inputs(train, radius_m)[keep]
         scaler = StandardScaler().fit(X)
+        at = _landed(closed, m)
         errs = {}
         for name, model in _models(seed, int(keep.sum())):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ConvergenceWarning)
                 model.fit(scaler.transform(X), y[keep])
-            errs[name] = _error(closed[m].to_numpy(float), model.predict(scaler.transform(Xc)))
+            errs[name] = _error(closed[m].to_numpy(float)[at],
+                                model.predict(scaler.transform(Xc[at])))
         cells.append(errs)
     print(f"{label}: {len(train)} trials")
     for m, errs in zip(METRICS, cells, strict=True):
-        fits = _error(closed[m].to_numpy(float), closed[f"{m}_predicted"].to_numpy(float)) \
+        at = _landed(closed, m)
+        fits = _error(closed[m].to_numpy(float)[at],
+                      closed[f"{m}_predicted"].to_numpy(float)[at]) \
             if f"{m}_predicted" in closed else float("nan")
         others = "  ".join(f"{k} {v:7.1%}" for k, v in errs.items())
         print(f"  {m:22s} fits {fits:7.1%}  {others}")

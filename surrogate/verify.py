@@ -19,7 +19,9 @@ baseline on the scalarised objective it minimised
 (:class:`~surrogate.closedloop.scoring.Scorer`; scores within
 :data:`TIE_TOLERANCE` of each other are a tie), each metric's improvement,
 crossing, travel-overrun and tip-over rates, and the closed-loop prediction
-error of every surrogate. An optional sweep repeats a subset of the points
+error of every surrogate (in all and between each pair of fitted heights; the
+landing pitch's over the points that landed on their wheels, the trials its
+surfaces are fitted on). An optional sweep repeats a subset of the points
 at other noise levels and damper lags.
 """
 
@@ -50,7 +52,8 @@ log = logging.getLogger(__name__)
 DOE_VC_M_S = (3.0, 6.0, 9.0, 12.0, 15.0)
 DOE_HO_PCT_WR = (25.0, 50.0, 80.0, 90.0, 100.0)
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m")
-EXTRA_METRICS = ("landing_pitch_deg", "max_abs_pitch_deg", "airborne_s", "speed_loss_m_s")
+LANDING = "landing_pitch_deg"
+EXTRA_METRICS = (LANDING, "max_abs_pitch_deg", "airborne_s", "speed_loss_m_s")
 #: Scores closer than this (in units of the cell's normalised objective range) are a tie:
 #: 0.1 % of the range, ten times below the simulator's own accuracy (1 % RMS against a
 #: ten times finer step). A table whose decision is the baseline's, looked up in float32
@@ -130,7 +133,7 @@ class VerifyReport:
             lines.append(f"  prediction error {k:22s} mean {d['mean']:+.4g} [{d['lo']:+.4g}, "
                          f"{d['hi']:+.4g}], mean abs {d['mean_abs']:.4g}, rel. mean abs "
                          f"{100 * d['rel_mean_abs']:.1f}% [{100 * d['rel_mean_abs_lo']:.1f}, "
-                         f"{100 * d['rel_mean_abs_hi']:.1f}]")
+                         f"{100 * d['rel_mean_abs_hi']:.1f}], n {d['n']}")
         for band, d in (s.get("prediction_error_by_band") or {}).items():
             errs = ", ".join(f"{m} {100 * v:.1f}%" for m, v in d.items()
                              if m != "n" and math.isfinite(v))
@@ -206,15 +209,19 @@ def _relative_error(actual, predicted) -> float:
                  / max(float(np.abs(actual[keep]).mean()), 1e-300))
 
 
-def _error_by_band(df, t_ok, pred, levels_m, wheel_radius_m) -> dict:
-    """Relative prediction error of each metric between each pair of fitted heights."""
+def _error_by_band(df, compared, pred, levels_m, wheel_radius_m) -> dict:
+    """Relative prediction error of each metric between each pair of fitted heights
+    (``compared[m]``: the points where metric ``m`` is compared; ``n``: the points of the
+    band that were simulated)."""
     h = df["ho_m"].to_numpy(float)
+    t_ok = (df["status"] == "ok").to_numpy()
     out = {}
     for i, (a, b) in enumerate(zip(levels_m[:-1], levels_m[1:], strict=True)):
-        sel = t_ok & (h <= b) & ((h >= a) if i == 0 else (h > a))
+        band = (h <= b) & ((h >= a) if i == 0 else (h > a))
         name = f"{100 * a / wheel_radius_m:.0f}-{100 * b / wheel_radius_m:.0f} % wr"
-        out[name] = {"n": int(sel.sum()), **{
-            m: _relative_error(df.loc[sel, m].to_numpy(float), np.asarray(p, float)[sel])
+        out[name] = {"n": int((band & t_ok).sum()), **{
+            m: _relative_error(df.loc[band & compared[m], m].to_numpy(float),
+                               np.asarray(p, float)[band & compared[m]])
             for m, p in pred.items()}}
     return out
 
@@ -314,6 +321,8 @@ def _level_frame(vc, ho, t_rows, b_rows, scorer):
         for f in ("crossed", "dxw_exceeds_limit", "tipped_over"):
             row[f] = _flag(t, f)
             row[f"{f}_baseline"] = _flag(b, f)
+        if "lands_on_wheels" in t:
+            row["lands_on_wheels"] = _flag(t, "lands_on_wheels")
         for m in METRICS + EXTRA_METRICS:
             row[m] = _row_value(t, m)
             row[f"{m}_baseline"] = _row_value(b, m)
@@ -469,11 +478,18 @@ def verify_table(table, n: int = 200, seed: int = 0, sim_config=None, fits=None,
                             metrics)
     perr = {}
     t_ok = (df["status"] == "ok").to_numpy()
+    compared = {}
     for m, p in pred.items():
         df[f"{m}_predicted"] = p
         df[f"error_{m}"] = df[m] - p
-        e = df.loc[t_ok, f"error_{m}"].to_numpy(float)
-        ref = df.loc[t_ok, m].abs().to_numpy(float)
+        # the landing-pitch surfaces are fitted on landings on the wheels (a tip-over is
+        # the tip-over classifier's): they are compared where the vehicle landed so
+        sel = t_ok.copy()
+        if m == LANDING and "lands_on_wheels" in df:
+            sel &= df["lands_on_wheels"].to_numpy(bool)
+        compared[m] = sel
+        e = df.loc[sel, f"error_{m}"].to_numpy(float)
+        ref = df.loc[sel, m].abs().to_numpy(float)
         keep = np.isfinite(e) & np.isfinite(ref)
         e, ref = e[keep], ref[keep]
         if not e.size:
@@ -489,7 +505,7 @@ def verify_table(table, n: int = 200, seed: int = 0, sim_config=None, fits=None,
                    "rel_mean_abs": float(np.abs(e).mean() / den),
                    "rel_mean_abs_lo": alo / den, "rel_mean_abs_hi": ahi / den, "n": int(e.size)}
     perr_bands = ({} if fits is None else
-                  _error_by_band(df, t_ok, pred, np.asarray(fits.ho_levels_m, float), r))
+                  _error_by_band(df, compared, pred, np.asarray(fits.ho_levels_m, float), r))
     b_ok = (df["status_baseline"] == "ok").to_numpy()
     ok = t_ok & b_ok
     nw = _fraction(df["no_worse"].to_numpy(bool))

@@ -29,7 +29,11 @@ prediction error of that gain: the objectives' prediction intervals
 (observation, normalised like the objectives, errors taken as independent);
 otherwise it keeps the baseline (``binding`` says ``baseline``). The per-cell
 normalisation (lo, hi of each objective) goes into ``meta["normalisation"]``,
-so that a closed-loop score uses the table's own.
+so that a closed-loop score uses the table's own. When the fits hold the
+landing pitch, the table reports the predicted ``landing_pitch_deg`` of each
+cell's choice: the pitch at a landing on the wheels (the surfaces are fitted
+on those), not a prediction that the vehicle lands on them (that is
+``1 - p_tip`` and the crossing probability).
 
 A cell with no admissible point (or a speed no crossing trial of its height
 reached) gets the fallback: c_AV of ``fallback.cav``, the hold-speed policy,

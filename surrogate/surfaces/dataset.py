@@ -26,7 +26,11 @@ two-variable models then use the hold-speed trials only (the paper's
 protocol), if there are any: they are the hold-speed policy's surfaces.
 ``nonnegative`` constrains the two-variable models only.
 ``landing_pitch_deg`` is fitted when the dataset has the
-column, on the trials that landed (finite value).
+column, on the trials that landed on their wheels (finite value, and
+``lands_on_wheels`` true when the dataset has that column): the landing
+pitch of a landing, not the angle at which a tumbling body first touches
+the ground; whether it tips over is the tip-over classifier's
+(:mod:`surrogate.surfaces.outcomes`).
 """
 
 from __future__ import annotations
@@ -58,6 +62,7 @@ __all__ = [
     "VARIABLES",
     "TAU_VARIABLES",
     "OPTIONAL_METRICS",
+    "lands_on_wheels",
     "TAU_SUFFIX",
     "tau_metric",
     "base_metric",
@@ -129,6 +134,14 @@ def base_metric(metric: str) -> str:
 def is_tau_metric(metric: str) -> bool:
     """Whether ``metric`` is a torque-aware model (variables vc, c_AV, tau)."""
     return metric.endswith(TAU_SUFFIX)
+
+
+def lands_on_wheels(df: pd.DataFrame) -> pd.Series:
+    """Whether each row's ``lands_on_wheels`` flag is true (bool, 0/1 or 'True'/'False')."""
+    flags = df["lands_on_wheels"]
+    if flags.dtype == bool:
+        return flags
+    return flags.astype(str).str.strip().str.lower().isin(("true", "1", "1.0"))
 
 
 def read_dataset(path) -> pd.DataFrame:
@@ -300,6 +313,11 @@ def prepare_dataset(df: pd.DataFrame, metrics=METRICS) -> PreparedData:
     if not (np.isfinite(limits[0]) and 0 < limits[0] <= PLAUSIBLE["dxw_max_m"][1]):
         raise InputError(f"column dxw_limit_m must be a positive length in m, got "
                          f"{limits[0]:g}; fix the dataset")
+    if "landing_pitch_deg" in ok.columns and "lands_on_wheels" in ok.columns:
+        # a vehicle that tipped over, or struck the terrain with its body, did not land:
+        # the probability of that is the tip-over classifier's, not this surface's
+        ok["landing_pitch_deg"] = pd.to_numeric(ok["landing_pitch_deg"], errors="coerce").where(
+            lands_on_wheels(ok))
     optional = tuple(m for m in OPTIONAL_METRICS
                      if m in ok.columns and m not in metrics
                      and np.isfinite(pd.to_numeric(ok[m], errors="coerce")).sum() > 0)

@@ -26,7 +26,7 @@ import pandas as pd
 
 from surrogate.errors import InputError
 from surrogate.surfaces.between import bracket
-from surrogate.surfaces.dataset import TAU_DATA_COLUMN, base_metric, is_tau_metric
+from surrogate.surfaces.dataset import TAU_DATA_COLUMN, base_metric, is_tau_metric, lands_on_wheels
 
 __all__ = ["frame_predictions", "validate_heldout", "VALIDATION_COLUMNS"]
 
@@ -73,6 +73,8 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str):
         rows = hold if len(hold) else rows
     if base_metric(metric) == "landing_pitch_deg":  # trials that did not land have none
         rows = rows[np.isfinite(pd.to_numeric(rows[target], errors="coerce"))]
+        if "lands_on_wheels" in rows.columns:  # nor those that tipped over (as in the fit)
+            rows = rows[lands_on_wheels(rows)]
     out = pd.DataFrame(index=rows.index, columns=["ho_m", "y", "yhat", "low", "high"],
                        dtype=float)
     out["ho_m"] = rows["ho_m"].astype(float)

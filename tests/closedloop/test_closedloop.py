@@ -279,3 +279,39 @@ def test_prediction_error_by_band_partitions_the_points(table):
             want = (a - p).abs().mean() / a.abs().mean() if sel.any() else math.nan
             assert d[m] == pytest.approx(want, nan_ok=True)
     assert "prediction error at" in rep.text()
+
+
+class _WithLanding:
+    """demo_fits with a landing-pitch surface that predicts 0 deg everywhere."""
+
+    def __init__(self, fits):
+        self._fits = fits
+        self.metrics = (*fits.metrics, "landing_pitch_deg")
+        self.ho_levels_m = fits.ho_levels_m
+
+    def variables(self, metric):
+        return self._fits.variables("dxw_max_m" if metric == "landing_pitch_deg" else metric)
+
+    def predict(self, metric, ho_m, X):
+        if metric == "landing_pitch_deg":
+            return np.zeros(len(X))
+        return self._fits.predict(metric, ho_m, X)
+
+
+def test_landing_pitch_error_counts_the_landings_on_wheels_only(table):
+    def simulate(trial, config):
+        row = fake_simulate(trial, config)
+        lands = trial["vc_m_s"] < 9.0  # the fast ones tumble
+        return {**row, "lands_on_wheels": lands, "landing_pitch_deg": 5.0 if lands else 170.0}
+
+    rep = verify_table(_tuned(table), 40, seed=5, fits=_WithLanding(demo_fits()),
+                       simulate=simulate)
+    d = rep.summary["prediction_error"]["landing_pitch_deg"]
+    landed = rep.points["lands_on_wheels"].to_numpy(bool)
+    assert 0 < landed.sum() < len(landed)
+    assert d["n"] == int(landed.sum())
+    assert d["rel_mean_abs"] == pytest.approx(1.0)  # |5 - 0| / 5, the tumbles left out
+    assert rep.summary["prediction_error"]["cdwo_s"]["n"] == len(landed)
+    bands = rep.summary["prediction_error_by_band"].values()
+    assert all(b["landing_pitch_deg"] == pytest.approx(1.0) or math.isnan(b["landing_pitch_deg"])
+               for b in bands)

@@ -37,6 +37,8 @@ def level_designs(df, metrics=("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "d
     data = prepare_dataset(df, metrics)
     for h in data.ho_levels_m:
         for m in data.metrics:
+            if m not in metrics:  # an optional metric of the dataset (landing pitch)
+                continue
             X, y = data.design(m, data.rows_for(m, h))
             yield m, float(h), X.to_numpy(dtype=float), np.asarray(y, dtype=float)
 

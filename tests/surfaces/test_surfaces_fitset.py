@@ -333,3 +333,26 @@ def test_fit_options_round_trip(options, tmp_path):
     for m in fs.metrics:
         np.testing.assert_array_equal(back.predict_interval(m, 0.05, X)[1],
                                       fs.predict_interval(m, 0.05, X)[1])
+
+
+def test_landing_pitch_is_fitted_on_the_landings_on_wheels_only():
+    """A tumble's first ground contact is no landing: its angle must not move the surface."""
+    df = load("paper")
+    tumbles = (df["status"] == "ok") & ~df["lands_on_wheels"].astype(bool) \
+        & np.isfinite(df["landing_pitch_deg"])
+    assert tumbles.sum() >= 10  # the paper campaign has them
+    wild = df.copy()
+    wild.loc[tumbles, "landing_pitch_deg"] = np.where(np.arange(tumbles.sum()) % 2, 179.0, -179.0)
+    a, b = FitSet.fit_dataset(df), FitSet.fit_dataset(wild)
+    X = np.column_stack([np.linspace(3, 15, 7), np.linspace(0.4, 6.4, 7)])
+    for h in a.ho_levels_m:
+        np.testing.assert_array_equal(a.predict("landing_pitch_deg", h, X),
+                                      b.predict("landing_pitch_deg", h, X))
+    # and the landings on wheels do move it
+    moved = df.copy()
+    on_wheels = (df["status"] == "ok") & df["lands_on_wheels"].astype(bool)
+    moved.loc[on_wheels, "landing_pitch_deg"] += 10.0
+    c = FitSet.fit_dataset(moved)
+    h = a.ho_levels_m[0]
+    np.testing.assert_allclose(c.predict("landing_pitch_deg", h, X),
+                               a.predict("landing_pitch_deg", h, X) + 10.0, rtol=0, atol=1e-6)

@@ -44,9 +44,13 @@ def test_heldout_rmse_and_normalised_rmse(dataset_name):
     assert counts["n_failed"] == int((held.status != "ok").sum())
     assert counts["n_outside"] == len(ok) - len(inside)
     for metric in fs.metrics:
+        rows = inside
+        if metric == "landing_pitch_deg":  # a landing on the wheels, not a tumble's impact
+            rows = inside[inside["lands_on_wheels"].astype(str).str.lower() == "true"]
         pred = np.concatenate([fs.predict(metric, h, g[["vc_m_s", "cav_ns_mm"]].to_numpy())
-                               for h, g in inside.groupby("ho_m")])
-        y = np.concatenate([g[metric].to_numpy() for _, g in inside.groupby("ho_m")])
+                               for h, g in rows.groupby("ho_m")])
+        y = np.concatenate([g[metric].to_numpy() for _, g in rows.groupby("ho_m")])
+        assert np.isfinite(y).all()
         rmse = np.sqrt(np.mean((pred - y) ** 2))
         assert overall.loc[metric, "rmse"] == pytest.approx(rmse, rel=1e-10)
         assert overall.loc[metric, "nrmse"] == pytest.approx(rmse / np.ptp(y), rel=1e-10)
