@@ -16,7 +16,10 @@ absolute error over mean absolute simulated value, as ``surrogate verify``
 reports it) of the fits next to these two; the landing pitch is fitted and
 compared on the landings on wheels only, as the fits and ``surrogate verify``
 do. With ``--extra`` it repeats the
-fit with the extra datasets added, to show what more data buys. With
+fit with the extra datasets added, to show what more data buys. For CDWO it
+also fits a regime-split surrogate: a forest classifier of creep (CDWO over
+``CREEP_S``) and a forest per regime (the rolling one on log CDWO), the
+prediction taken from the regime the classifier finds more likely. With
 ``--fits`` it also evaluates the fits at the five heights and interpolates
 between them in other ways than the surfaces' linear one (monotone cubic
 PCHIP, Akima, natural cubic spline, nearest height).
@@ -37,7 +40,7 @@ import warnings
 import numpy as np
 import pandas as pd
 from scipy.interpolate import Akima1DInterpolator, CubicSpline, PchipInterpolator
-from sklearn.ensemble import ExtraTreesRegressor
+from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
@@ -47,6 +50,8 @@ from surrogate.sim.config import SimConfig
 from surrogate.surfaces.dataset import lands_on_wheels
 
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m", "landing_pitch_deg")
+#: A wheel-obstacle contact longer than this is a creep up the face, not a roll over the edge.
+CREEP_S = 0.05
 GP_MAX_TRIALS = 1600
 
 
@@ -77,6 +82,26 @@ def _landed(df: pd.DataFrame, m: str) -> np.ndarray:
     return lands_on_wheels(df).to_numpy(bool)
 
 
+def _regime_split(train, closed, radius_m, seed) -> None:
+    y = pd.to_numeric(train["cdwo_s"], errors="coerce").to_numpy(float)
+    keep = np.isfinite(y)
+    X, y = _inputs(train, radius_m)[keep], y[keep]
+    creep = y > CREEP_S
+    Xc, a = _inputs(closed, radius_m), closed["cdwo_s"].to_numpy(float)
+    if creep.sum() < 2 or (~creep).sum() < 2:
+        return
+    classifier = ExtraTreesClassifier(n_estimators=300, random_state=seed).fit(X, creep)
+    rolling = ExtraTreesRegressor(n_estimators=300, random_state=seed).fit(
+        X[~creep], np.log(y[~creep]))
+    creeping = ExtraTreesRegressor(n_estimators=300, random_state=seed).fit(X[creep], y[creep])
+    likely = classifier.predict_proba(Xc)[:, 1] > 0.5
+    pred = np.where(likely, creeping.predict(Xc), np.exp(rolling.predict(Xc)))
+    hit = int((likely & (a > CREEP_S)).sum())
+    print(f"  cdwo_s regime split: {_error(a, pred):.1%} ({int(creep.sum())} creeping trials; "
+          f"{hit} of the {int((a > CREEP_S).sum())} creeping points and "
+          f"{int((likely & (a <= CREEP_S)).sum())} others predicted to creep)")
+
+
 def _row(label, train, closed, radius_m, seed):
     Xc = _inputs(closed, radius_m)
     cells = []
@@ -95,6 +120,7 @@ def _row(label, train, closed, radius_m, seed):
                                 model.predict(scaler.transform(Xc[at])))
         cells.append(errs)
     print(f"{label}: {len(train)} trials")
+    _regime_split(train, closed, radius_m, seed)
     for m, errs in zip(METRICS, cells, strict=True):
         at = _landed(closed, m)
         fits = _error(closed[m].to_numpy(float)[at],
