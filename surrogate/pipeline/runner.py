@@ -425,19 +425,20 @@ def run_pipeline(study: Study, *, jobs: int | None = None, scheduler: str | None
                 and all(isinstance(v, dict) for v in manifest["stages"].values())):
             log.warning("manifest %s is not a manifest; every stage reruns", manifest_path)
             manifest = {"stages": {}}
-    records = []
     # the DoE and verify stages start their local worker processes once
     with contextlib.ExitStack() as workers:
         if not scheduler:
             from surrogate.doe import shared_workers
 
             workers.enter_context(shared_workers())
-        _run_stages(ctx, manifest, manifest_path, only, force, records)
+        records = _run_stages(ctx, manifest, manifest_path, only, force)
     return PipelineResult(ctx.run_dir, records)
 
 
-def _run_stages(ctx, manifest, manifest_path, only, force, records) -> None:
+def _run_stages(ctx, manifest, manifest_path, only, force) -> list[StageRecord]:
+    """Run the stages that are out of date, updating ``manifest``; their records."""
     study = ctx.study
+    records = []
     for stage in STAGES:
         if only is not None and stage.name != only:
             continue
@@ -476,3 +477,4 @@ def _run_stages(ctx, manifest, manifest_path, only, force, records) -> None:
         tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True))
         os.replace(tmp, manifest_path)
         records.append(StageRecord(stage.name, "ran", seconds))
+    return records
