@@ -22,7 +22,7 @@ from surrogate.errors import InputError
 
 __all__ = [
     "spec", "from_mapping", "to_dict", "check_fields", "replace", "read_toml", "ConfigMapping",
-    "typed", "check_types",
+    "typed", "check_types", "tomlable",
 ]
 
 
@@ -368,3 +368,12 @@ def typed(cls):
         lines.append(f"    {' '.join((doc, _rule_text(f))).strip()}")
     cls.__doc__ = "\n".join(lines) + "\n"
     return cls
+
+
+def tomlable(obj):
+    """``obj`` without the ``None`` values TOML cannot hold."""
+    if isinstance(obj, dict):
+        return {k: tomlable(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, (list, tuple)):
+        return [tomlable(v) for v in obj]
+    return obj

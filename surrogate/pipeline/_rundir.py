@@ -25,6 +25,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from surrogate._atomic import is_temporary, write_text
+from surrogate._typedconfig import tomlable
 from surrogate.errors import InputError
 
 __all__ = ["LOCK_NAME", "MANIFEST_NAME", "run_dir_lock", "check_run_dir", "is_cache",
@@ -243,12 +244,3 @@ def write_configs(ctx) -> None:
         target = cfg_dir / name
         if not target.is_file() or target.read_text() != text:  # keep mtimes of unchanged files
             write_text(target, text)
-
-
-def tomlable(obj):
-    """``obj`` without the ``None`` values TOML cannot hold."""
-    if isinstance(obj, dict):
-        return {k: tomlable(v) for k, v in obj.items() if v is not None}
-    if isinstance(obj, (list, tuple)):
-        return [tomlable(v) for v in obj]
-    return obj

@@ -8,8 +8,9 @@ from types import SimpleNamespace
 
 import pytest
 
-from surrogate.pipeline import runner
-from surrogate.pipeline.runner import STAGE_NAMES, STAGES, Context, _stage_key
+from surrogate.pipeline import _stages as runner
+from surrogate.pipeline._stages import STAGE_NAMES, STAGES, Context
+from surrogate.pipeline.runner import _stage_key
 from surrogate.verify import VerifyOptions
 
 VERIFY = STAGES[STAGE_NAMES.index("verify")]

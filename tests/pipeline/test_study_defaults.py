@@ -15,7 +15,7 @@ from surrogate.errors import InputError
 from surrogate.optimise.config import GridConfig
 from surrogate.paper import WHEEL_RADIUS_M
 from surrogate.pipeline import load_study, run_pipeline
-from surrogate.pipeline.runner import STAGE_NAMES, STAGES, Context
+from surrogate.pipeline._stages import STAGE_NAMES, STAGES, Context
 from surrogate.pipeline.study import STUDY_DEFAULTS
 from surrogate.stages import DoeOptions, ExportOptions, FitOptions, VerifyOptions
 from surrogate.stages.fit import FITTED_METRICS
