@@ -27,6 +27,7 @@ from surrogate.export._common import (
     check_c_prefix,
     check_float32_breakpoints,
 )
+from surrogate.export.cflight import flight_header, flight_source
 from surrogate.export.interp import policy_midpoints, quantise
 
 __all__ = ["c_sources", "files"]
@@ -42,7 +43,7 @@ def c_sources(table, prefix: str = "crossing") -> tuple[str, str]:
     qt = quantise(table.grid("tau_nm").astype(float), "tau_nm values")
     h = _header(table, P, U, qc, qt)
     c = (_source_data(table, P, U, qc, qt) + _source_lookups(P, U)
-         + _source_policy(table, P, U))
+         + _source_policy(table, P, U) + flight_source(table, P, U))
     return h, c
 
 
@@ -113,7 +114,7 @@ float {P}_tau(float vc_m_s, float ho_m);
 /* The same lookups on the int16 tables. */
 float {P}_cav_fixed(float vc_m_s, float ho_m);
 float {P}_tau_fixed(float vc_m_s, float ho_m);
-{_header_policy(table, P, U)}
+{_header_policy(table, P, U)}{flight_header(table, P, U)}
 #ifdef __cplusplus
 }}
 #endif

@@ -31,6 +31,8 @@ _LAZY = {
     "VerifyReport": "report",
     "Scorer": "scoring",
     "CLookup": "sil",
+    "CFlightLaw": "sil",
+    "load_flight_law": "sil",
     "CompilerMissing": "sil",
     "SilBuildError": "sil",
     "build_library": "sil",

@@ -12,6 +12,13 @@ build never kept). :func:`load_lookup` loads it. :class:`CLookup` calls its
 <prefix>_policy(float vc_m_s, float ho_m)``; the argument types and order are
 read from the prototypes in ``<prefix>_table.h``, so that every function is
 called with ``vc_m_s`` and ``ho_m`` where its prototype names them.
+
+When the table carries a flight law, :func:`load_flight_law` gives a
+:class:`CFlightLaw`: ``<prefix>_flight_reset`` and ``<prefix>_flight_step``
+of the same library, with the interface of its Python twin
+:class:`~surrogate.control.flight.FlightLaw` (``step`` and ``reset``),
+called at the cheapest path ctypes offers: argument types set once, the
+state and the output float allocated once and passed by reference.
 """
 
 from __future__ import annotations
@@ -39,7 +46,7 @@ from surrogate.verify.sil_cache import (
 )
 
 __all__ = ["CompilerMissing", "SilBuildError", "BUILD_FAILURE", "find_compiler",
-           "build_library", "load_lookup", "CLookup", "CFLAGS"]
+           "build_library", "load_lookup", "CLookup", "CFLAGS", "CFlightLaw", "load_flight_law"]
 
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fPIC", "-shared")
 """Flags of the build: single-precision steps exactly as written (no fused multiply-add)."""
@@ -238,3 +245,86 @@ class CLookup:
         if self.policy(vc_m_s, ho_m) == 0:
             return Decision(cav, None)
         return Decision(cav, float(self._call(self._tau, vc_m_s, ho_m)))
+
+
+class _FlightState(ctypes.Structure):
+    """``<prefix>_flight_state`` (its size is checked against the library's)."""
+
+    _fields_ = [("ground_speed_rad_s", ctypes.c_float), ("candidate_rad_s", ctypes.c_float),
+                ("low_periods", ctypes.c_uint32), ("air_periods", ctypes.c_uint32),
+                ("airborne", ctypes.c_uint8), ("armed", ctypes.c_uint8)]
+
+
+class CFlightLaw:
+    """The compiled C flight law of a table, with the interface of its Python twin.
+
+    Parameters
+    ----------
+    library : path
+        The shared library :func:`build_library` returns for a table with a flight law.
+    prefix : str
+        Prefix of the exported names.
+    """
+
+    def __init__(self, library, prefix: str = "crossing"):
+        self.library = Path(library)
+        lib = ctypes.CDLL(str(self.library))
+        try:
+            size = ctypes.c_uint32.in_dll(lib, f"{prefix}_flight_state_bytes").value
+            step = getattr(lib, f"{prefix}_flight_step")
+            reset = getattr(lib, f"{prefix}_flight_reset")
+        except (ValueError, AttributeError):
+            raise InputError(f"the C export has no flight law ({prefix}_flight_step); give the "
+                             "table a flight law (meta['flight']) and export it again") from None
+        if size != ctypes.sizeof(_FlightState):
+            raise InputError(f"{prefix}_flight_state holds {size} bytes, expected "
+                             f"{ctypes.sizeof(_FlightState)}; export the table again")
+        f = ctypes.c_float
+        step.argtypes = [ctypes.POINTER(_FlightState), f, f, f, f, f, f, ctypes.POINTER(f)]
+        step.restype = ctypes.c_int
+        reset.argtypes = [ctypes.POINTER(_FlightState)]
+        reset.restype = None
+        self._lib, self._step, self._reset_fn = lib, step, reset
+        self.state = _FlightState()
+        self._out = ctypes.c_float()
+        self._state_ref, self._out_ref = ctypes.byref(self.state), ctypes.byref(self._out)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the ground phase (``<prefix>_flight_reset``)."""
+        self._reset_fn(self._state_ref)
+
+    @property
+    def airborne(self) -> bool:
+        """Whether the law is in its flight phase."""
+        return bool(self.state.airborne)
+
+    def step(self, pitch_rad: float, pitch_rate_rad_s: float, accel_x_m_s2: float,
+             accel_z_m_s2: float, wheel_front_rad_s: float,
+             wheel_rear_rad_s: float) -> tuple[bool, float]:
+        """One control period (``<prefix>_flight_step``): (commands the wheels, torque N m)."""
+        on = self._step(self._state_ref, pitch_rad, pitch_rate_rad_s, accel_x_m_s2,
+                        accel_z_m_s2, wheel_front_rad_s, wheel_rear_rad_s, self._out_ref)
+        return on != 0, self._out.value
+
+
+def load_flight_law(table, prefix: str = "crossing", cache_dir=None) -> CFlightLaw:
+    """The compiled C flight law of ``table`` (:func:`build_library`), loaded and reset.
+
+    Raises
+    ------
+    InputError
+        A table without a flight law (``meta["flight"]``).
+    """
+    if table.meta.get("flight") is None:
+        raise InputError("the table has no flight law (meta['flight']); give it one "
+                         "(surrogate.control.flight_meta.flight_meta) before loading its C")
+    lib, _ = build_library(table, prefix, cache_dir)
+    try:
+        return CFlightLaw(lib, prefix)
+    except OSError as exc:
+        for p in (record_path(lib), lib):
+            p.unlink(missing_ok=True)
+        raise SilBuildError(f"the library {str(lib)!r} built from the C export cannot be "
+                            f"loaded ({exc}); it was removed from the cache; check the C "
+                            "compiler (CC)") from None
