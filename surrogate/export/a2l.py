@@ -21,6 +21,11 @@ a2ltool fill them in later. Given addresses are checked first
 (``check_addresses``): each symbol must be a data object of exactly the
 size of this table's array, end below ``2**32`` (an A2L address is 32-bit),
 and a generated source file is described whole or not at all.
+
+A table with a flight law adds its parameters and motor-line values as
+``READ_ONLY`` ``VALUE`` characteristics, one per ``const float``
+``<prefix>_flight_<name>`` of ``<prefix>_table.c``, each with its unit
+(:func:`~surrogate.export.flight_params.flight_a2l`).
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from surrogate.crossing_table import provenance as _provenance
 from surrogate.errors import InputError
 from surrogate.export._common import check_c_prefix
 from surrogate.export.cint import IntLayout, int_layout
+from surrogate.export.flight_params import flight_a2l
 from surrogate.export.interp import policy_midpoints
 
 __all__ = ["a2l_text", "elf_addresses", "ElfSymbol", "check_addresses", "a2l_objects",
@@ -199,14 +205,16 @@ def a2l_text(table, prefix: str = "crossing", addresses: dict | None = None) -> 
     check_table(table)
     P = prefix
     objs = a2l_objects(P)
+    raw = addresses
     if addresses is not None:
         addresses = check_addresses(table, P, addresses)
         keep = set(addresses)
     else:
         keep = set(objs)
     L = int_layout(table)
-    out = _module_head(table, P) + _conversions(L)
-    out += _Objects(keep, addresses).describe(table, L, P)
+    fconv, fobjs = flight_a2l(table, P, raw)
+    out = _module_head(table, P) + _conversions(L) + fconv
+    out += _Objects(keep, addresses).describe(table, L, P) + fobjs
     out += ["  /end MODULE", "/end PROJECT", ""]
     return "\n".join(out)
 

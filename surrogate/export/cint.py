@@ -28,6 +28,11 @@ breakpoint cell nearest to the point on each axis: the midpoints
 inputs' Q-format (:func:`to_q`), and the index is the number of them ``<=``
 the input, so a point on a midpoint goes up (:func:`lookup_policy_int`).
 There is no non-finite input to guard: the inputs are integers.
+
+A table's flight law (``meta["flight"]``) is not in this export (the header
+says why): its inputs are sensor readings whose integer scalings belong to the
+vehicle, not to the table; it is ``<prefix>_flight_step`` of the float C
+(:mod:`surrogate.export.cflight`).
 """
 
 from __future__ import annotations
@@ -233,6 +238,22 @@ def cint_sources(table, prefix: str = "crossing") -> tuple[str, str]:
     return h, c
 
 
+def _flight_note(table, P: str) -> str:
+    """The header's note on the table's flight law ("" without one)."""
+    if table.meta.get("flight") is None:
+        return ""
+    return f"""/*
+ * Flight law: not in this integer-only export. Its inputs are the IMU's and
+ * the wheel encoders' readings, whose integer scalings (counts per m/s^2, per
+ * rad/s, per rad) belong to the vehicle's sensors and are not in the table,
+ * and its saturation follows the motor line over the whole speed range with
+ * gains spanning decades: a Q-format chosen without those scalings would fix
+ * the law's resolution and range arbitrarily. The law is {P}_flight_step in
+ * {P}_table.c (the float export, single precision: Cortex-M4F or soft float).
+ */
+"""
+
+
 def _header(table, L: IntLayout, P: str, U: str) -> str:
     guard = f"{U}_TABLE_INT_H"
     return f"""/*
@@ -258,7 +279,7 @@ def _header(table, L: IntLayout, P: str, U: str) -> str:
  * {P}_int_vc_mid[k] = round((bp[k] + bp[k+1]) / 2 * 2^F) that are <= the
  * input, so a point on a midpoint goes up.
  */
-#ifndef {guard}
+{_flight_note(table, P)}#ifndef {guard}
 #define {guard}
 
 #include <stdint.h>

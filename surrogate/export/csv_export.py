@@ -4,12 +4,15 @@
 ``crossing_policy.csv`` (the torque-policy codes: 1 constant τ, 0 hold-speed;
 the policy of a point is that of the nearest breakpoint cell, a point on a
 midpoint between breakpoints taking the upper one, see
-:func:`~surrogate.export.interp.lookup_policy`).
+:func:`~surrogate.export.interp.lookup_policy`); with a flight law,
+``crossing_flight.csv``: its parameters and the motor line, ``name,value,unit``
+(:mod:`surrogate.export.flight_params`).
 """
 
 from __future__ import annotations
 
 from surrogate.crossing_table import check_table, policy_codes
+from surrogate.export.flight_params import flight_csv
 
 __all__ = ["csv_texts", "files"]
 
@@ -30,6 +33,7 @@ def csv_texts(table) -> dict[str, str]:
         "crossing_feasible.csv": _matrix(table, table.grid("feasible"),
                                          lambda x: str(int(bool(x)))),
         "crossing_policy.csv": _matrix(table, policy_codes(table), lambda x: str(int(x))),
+        **flight_csv(table),
     }
 
 

@@ -4,7 +4,9 @@ Maps (``KENNFELD``) of c_AV, τ, the torque policy and the feasibility with vc
 on X (``ST/X``, m/s) and hO on Y (``ST/Y``, m), and the fallbacks as
 ``FESTWERT`` values. c_AV and τ are interpolated bilinearly with clamped
 inputs; the policy is the nearest breakpoint cell's on each axis, a point on
-the midpoint between two breakpoints taking the upper one.
+the midpoint between two breakpoints taking the upper one. A table with a
+flight law adds one ``FESTWERT`` per parameter and motor-line value,
+``<prefix>_flight_<name>``, with its unit.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from surrogate.checks import finite_number
 from surrogate.crossing_table import check_table, fallbacks, policy_codes, policy_fallback
 from surrogate.crossing_table import provenance as _provenance
 from surrogate.export._common import check_c_prefix
+from surrogate.export.flight_params import flight_dcm
 
 __all__ = ["dcm_text", "files"]
 
@@ -72,6 +75,7 @@ def dcm_text(table, prefix: str = "crossing") -> str:
     ):
         L += [f"FESTWERT {name}", f'   LANGNAME "{lang}"', f'   EINHEIT_W "{unit}"',
               f"   WERT {_num(val)}", "END", ""]
+    L += flight_dcm(table, prefix)
     return "\n".join(L)
 
 

@@ -4,7 +4,8 @@ The document (schema version :data:`JSON_SCHEMA_VERSION`) states the lookup
 semantics: bilinear, clamped, the fallback for a non-finite input for c_AV
 and τ; for the torque policy the nearest breakpoint cell on each axis, a
 point on a midpoint ``(bp[k] + bp[k+1]) / 2`` going to the upper cell, the
-policy fallback for a non-finite input.
+policy fallback for a non-finite input. A table with a flight law adds
+``flight_law``: its parameters, the motor line and their units.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import json
 from surrogate.crossing_table import POLICY_CODES, fallbacks, policy_codes, policy_fallback
 from surrogate.crossing_table import provenance as _provenance
 from surrogate.export._common import check_float32_breakpoints
+from surrogate.export.flight_params import flight_json
 
 __all__ = ["JSON_SCHEMA_VERSION", "table_dict", "json_text", "files", "POLICY_LOOKUP_RULE"]
 
@@ -46,6 +48,7 @@ def table_dict(table) -> dict:
         "fallback": {"cav_ns_mm": cav_fb, "tau_nm": tau_fb},
         "provenance": _provenance(table),
         **_policy_json(table),
+        **flight_json(table),
     }
 
 

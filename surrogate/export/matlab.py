@@ -7,7 +7,9 @@ Files (``P`` the prefix):
   ``ho_mid_m`` (columns), ``cav_ns_mm``, ``tau_nm``, ``feasible`` and
   ``torque_policy`` (``len(vc) x len(ho)``, rows vc), the fallbacks
   ``cav_fallback_ns_mm``, ``tau_fallback_nm``, ``policy_fallback`` and a
-  ``meta`` struct (units, layout, interpolation, provenance);
+  ``meta`` struct (units, layout, interpolation, provenance); with a flight
+  law, ``flight_law`` (parameter and motor-line values), ``flight_law_units``
+  and ``flight_law_rule``;
 - ``P_table_lut.m``: a script that loads the ``.mat`` and builds, for c_AV
   and τ, the parameters of a Simulink *2-D Lookup Table* block
   (``P_cav_block``: ``Table``, ``BreakpointsForDimension1`` = vc,
@@ -42,6 +44,7 @@ from surrogate.crossing_table import check_table, fallbacks, policy_codes, polic
 from surrogate.crossing_table import provenance as _provenance
 from surrogate.errors import InputError
 from surrogate.export._common import check_c_prefix, check_float32_breakpoints
+from surrogate.export.flight_params import flight_mat
 from surrogate.export.interp import policy_midpoints
 
 __all__ = ["matlab_files", "mat_bytes", "surface_function", "COEFFICIENT_LETTERS", "files"]
@@ -82,6 +85,7 @@ def mat_bytes(table) -> bytes:
         "tau_fallback_nm": float(tau_fb),
         "policy_fallback": float(policy_fallback(table)),
         "meta": meta,
+        **flight_mat(table),
     }
     buf = io.BytesIO()
     savemat(buf, data, format="5", do_compression=False, oned_as="column")
