@@ -279,15 +279,17 @@ class CFlightLaw:
         if size != ctypes.sizeof(_FlightState):
             raise InputError(f"{prefix}_flight_state holds {size} bytes, expected "
                              f"{ctypes.sizeof(_FlightState)}; export the table again")
-        f = ctypes.c_float
-        step.argtypes = [ctypes.POINTER(_FlightState), f, f, f, f, f, f, ctypes.POINTER(f)]
+        f, vp = ctypes.c_float, ctypes.c_void_p
+        # the pointers go as plain addresses (c_void_p): the cheapest argument ctypes converts
+        step.argtypes = [vp, f, f, f, f, f, f, vp]
         step.restype = ctypes.c_int
-        reset.argtypes = [ctypes.POINTER(_FlightState)]
+        reset.argtypes = [vp]
         reset.restype = None
         self._lib, self._step, self._reset_fn = lib, step, reset
         self.state = _FlightState()
         self._out = ctypes.c_float()
-        self._state_ref, self._out_ref = ctypes.byref(self.state), ctypes.byref(self._out)
+        self._state_ref = ctypes.addressof(self.state)
+        self._out_ref = ctypes.addressof(self._out)
         self.reset()
 
     def reset(self) -> None:
