@@ -109,7 +109,11 @@ const uint32_t {P}_flight_state_bytes = (uint32_t)sizeof({P}_flight_state);
 {objs}
 
 {_constants(table, P)}
+""" + _source_helpers(P) + _source_step(P)
 
+
+def _source_helpers(P: str) -> str:
+    return f"""
 /* Non-zero when x is NaN (all exponent bits set, a non-zero fraction). */
 static int {P}_flight_nan_f(float x)
 {{
@@ -191,7 +195,11 @@ static float {P}_flight_command(const {P}_flight_state *s, float pitch_rad,
     }}
     return {P}_flight_nan_f(tau) ? 0.0f : tau;
 }}
+"""
 
+
+def _source_step(P: str) -> str:
+    return f"""
 int {P}_flight_step({P}_flight_state *s, float pitch_rad, float pitch_rate_rad_s,
                     float accel_x_m_s2, float accel_z_m_s2, float wheel_front_rad_s,
                     float wheel_rear_rad_s, float *torque_nm)
