@@ -25,7 +25,7 @@ period, so 0.005 s at 1 ms is 5).
 - **Recovery phase** (from then to touchdown): ``τ = -kw (ω̄ - ω_g)``: the
   wheels come back to ground speed before touchdown, so that they neither skid
   nor kick on landing.
-- The command is saturated to the motor line (:class:`~surrogate.control.motor.MotorLine`)
+- The command is saturated to the motor line (``MotorLine`` (``surrogate.control.motor``))
   at both axles' measured speeds: the law never asks for a torque the drive
   cannot give at either axle. A command beyond single precision (±inf)
   saturates like any other.
@@ -40,7 +40,7 @@ period, so 0.005 s at 1 ms is 5).
 
 **Arithmetic**: every input is rounded to float32 and every operation is
 rounded to float32, as the exported C function ``<prefix>_flight_step``
-computes it (:mod:`surrogate.export.cflight`), with the constants of
+computes it (``surrogate.export.cflight``), with the constants of
 :class:`FlightConstants`. The Python twin computes each operation in double and
 rounds it to float32 (exact: double holds more than ``2 × 24 + 2`` bits, so the
 double rounding of ``+ - ×`` is innocuous), which gives the C's results bit

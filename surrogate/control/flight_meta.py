@@ -8,7 +8,7 @@ table without one)::
                "torque_limit_nm": ..., "brake_torque_limit_nm": ...}}
 
 ``brake_torque_limit_nm`` may be null (the braking limit is then the torque
-limit, as in :class:`~surrogate.control.motor.MotorLine`).
+limit, as in ``surrogate.control.motor.MotorLine``).
 """
 
 from __future__ import annotations

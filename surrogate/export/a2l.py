@@ -25,7 +25,7 @@ and a generated source file is described whole or not at all.
 A table with a flight law adds its parameters and motor-line values as
 ``READ_ONLY`` ``VALUE`` characteristics, one per ``const float``
 ``<prefix>_flight_<name>`` of ``<prefix>_table.c``, each with its unit
-(:func:`~surrogate.export.flight_params.flight_a2l`).
+(``surrogate.export.flight_params``).
 """
 
 from __future__ import annotations

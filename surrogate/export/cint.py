@@ -32,7 +32,7 @@ There is no non-finite input to guard: the inputs are integers.
 A table's flight law (``meta["flight"]``) is not in this export (the header
 says why): its inputs are sensor readings whose integer scalings belong to the
 vehicle, not to the table; it is ``<prefix>_flight_step`` of the float C
-(:mod:`surrogate.export.cflight`).
+(``surrogate.export.cflight``).
 """
 
 from __future__ import annotations

@@ -261,7 +261,7 @@ class CFlightLaw:
     Parameters
     ----------
     library : path
-        The shared library :func:`build_library` returns for a table with a flight law.
+        The shared library ``build_library`` returns for a table with a flight law.
     prefix : str
         Prefix of the exported names.
     """
@@ -311,7 +311,7 @@ class CFlightLaw:
 
 
 def load_flight_law(table, prefix: str = "crossing", cache_dir=None) -> CFlightLaw:
-    """The compiled C flight law of ``table`` (:func:`build_library`), loaded and reset.
+    """The compiled C flight law of ``table`` (``build_library``), loaded and reset.
 
     Raises
     ------
