@@ -125,7 +125,7 @@ class FlightLawParams:
         fix = "set it in the flight law's parameters"
         for f in fields(self):
             v = finite_number(getattr(self, f.name), f"flight law {f.name}",
-                              None if f.name == "pitch_target_rad" else 0.0, 1e30, fix)
+                              -1e30 if f.name == "pitch_target_rad" else 0.0, 1e30, fix)
             object.__setattr__(self, f.name, v)
         if self.control_period_s <= 0.0:
             raise InputError(f"flight law control_period_s must be positive, got "

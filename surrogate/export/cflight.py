@@ -42,6 +42,7 @@ def flight_header(table, P: str, U: str) -> str:
     if law is None:
         return ""
     p, c = law.params, law.constants
+    pad = " " * len(f"int {P}_flight_step(")
     decl = "\n".join(f"extern const float {P}_flight_{k}; /* {u} */"
                      for k, _, u in flight_values(table))
     return f"""
@@ -82,8 +83,8 @@ extern const uint32_t {P}_flight_state_bytes; /* sizeof({P}_flight_state) */
 
 void {P}_flight_reset({P}_flight_state *s);
 int {P}_flight_step({P}_flight_state *s, float pitch_rad, float pitch_rate_rad_s,
-                    float accel_x_m_s2, float accel_z_m_s2, float wheel_front_rad_s,
-                    float wheel_rear_rad_s, float *torque_nm);
+{pad}float accel_x_m_s2, float accel_z_m_s2, float wheel_front_rad_s,
+{pad}float wheel_rear_rad_s, float *torque_nm);
 """
 
 

@@ -30,8 +30,9 @@ the input, so a point on a midpoint goes up (:func:`lookup_policy_int`).
 There is no non-finite input to guard: the inputs are integers.
 
 A table's flight law (``meta["flight"]``) is not in this export (the header
-says why): its inputs are sensor readings whose integer scalings belong to the
-vehicle, not to the table; it is ``<prefix>_flight_step`` of the float C
+says why): the lookups take their Q-formats from the breakpoints, but the law's
+inputs take the resolution and range of the vehicle's IMU and encoders, which
+the table does not record; it is ``<prefix>_flight_step`` of the float C
 (``surrogate.export.cflight``).
 """
 
@@ -243,13 +244,15 @@ def _flight_note(table, P: str) -> str:
     if table.meta.get("flight") is None:
         return ""
     return f"""/*
- * Flight law: not in this integer-only export. Its inputs are the IMU's and
- * the wheel encoders' readings, whose integer scalings (counts per m/s^2, per
- * rad/s, per rad) belong to the vehicle's sensors and are not in the table,
- * and its saturation follows the motor line over the whole speed range with
- * gains spanning decades: a Q-format chosen without those scalings would fix
- * the law's resolution and range arbitrarily. The law is {P}_flight_step in
- * {P}_table.c (the float export, single precision: Cortex-M4F or soft float).
+ * Flight law: not in this integer-only export. The lookups take their
+ * Q-formats from the table's breakpoints; the law has no breakpoints: its six
+ * inputs (pitch, pitch rate, specific force, two wheel speeds) take the
+ * resolution and range of the vehicle's IMU and encoders, which the table
+ * does not record, and its saturation follows the motor line beyond the
+ * no-load speed with gains spanning decades. A Q-format per input chosen
+ * here would fix the law's resolution and range without those sensors. The
+ * law is {P}_flight_step in {P}_table.c (the float export, single
+ * precision: Cortex-M4F, or soft float on a part without an FPU).
  */
 """
 

@@ -44,7 +44,7 @@ def flight_json(table) -> dict:
     params = [x for x in vals if x[0] not in MOTOR_KEYS]
     motor = [x for x in vals if x[0] in MOTOR_KEYS]
     return {"flight_law": {
-        "function": "flight_step",
+        "function": "<prefix>_flight_step (float C export)",
         "rule": FLIGHT_LAW_RULE,
         "params": {k: v for k, v, _ in params},
         "motor": {k: v for k, v, _ in motor},

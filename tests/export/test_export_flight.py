@@ -335,3 +335,29 @@ def test_the_c_constants_are_the_twins(law_table, tmp_path):
     for name in ("kp", "kd", "neg_kw", "slope", "takeoff2", "neg_brake"):
         m = re.search(rf"static const float crossing_fl_{name} = ([^;]+)f;", c)
         assert f32(float(m.group(1))) == getattr(k, name), name
+
+
+def test_a2l_takes_the_parameters_addresses_from_the_firmware(law_table, tmp_path):
+    from surrogate.export.a2l import a2l_text, elf_addresses
+
+    cc = require_tool("arm-none-eabi-gcc")
+    export_table(law_table, ["c", "cint"], tmp_path)
+    (tmp_path / "entry.c").write_text(
+        '#include "crossing_table.h"\n#include "crossing_table_int.h"\n'
+        "volatile float sink;\nvolatile int32_t sink_q;\n"
+        "void harness_entry(void) {\n    sink = crossing_cav(1.0f, 1.0f);\n"
+        "    sink_q = crossing_cav_int(1, 1);\n    for (;;) {\n    }\n}\n")
+    elf = tmp_path / "fw.elf"
+    r = subprocess.run([cc, "-std=c99", "-O2", "-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard",
+                        "-mfpu=fpv4-sp-d16", "-nostdlib", "-nostartfiles",
+                        "-Wl,-e,harness_entry", "-I", str(tmp_path), str(tmp_path / "entry.c"),
+                        str(tmp_path / "crossing_table.c"),
+                        str(tmp_path / "crossing_table_int.c"), "-lgcc", "-o", str(elf)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    syms = elf_addresses(elf)
+    text = a2l_text(law_table, "crossing", syms)
+    for k in FLIGHT_PARAM_UNITS:
+        sym = f"crossing_flight_{k}"
+        assert syms[sym].size_bytes == 4
+        assert f"{sym} \"flight law {k}\" VALUE 0x{syms[sym].address:X} " in text
