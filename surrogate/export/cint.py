@@ -28,6 +28,12 @@ breakpoint cell nearest to the point on each axis: the midpoints
 inputs' Q-format (:func:`to_q`), and the index is the number of them ``<=``
 the input, so a point on a midpoint goes up (:func:`lookup_policy_int`).
 There is no non-finite input to guard: the inputs are integers.
+
+A table's flight law (``meta["flight"]``) is not in this export (the header
+says why): the lookups take their Q-formats from the breakpoints, but the law's
+inputs take the resolution and range of the vehicle's IMU and encoders, which
+the table does not record; it is ``<prefix>_flight_step`` of the float C
+(``surrogate.export.cflight``).
 """
 
 from __future__ import annotations
@@ -233,6 +239,24 @@ def cint_sources(table, prefix: str = "crossing") -> tuple[str, str]:
     return h, c
 
 
+def _flight_note(table, P: str) -> str:
+    """The header's note on the table's flight law ("" without one)."""
+    if table.meta.get("flight") is None:
+        return ""
+    return f"""/*
+ * Flight law: not in this integer-only export. The lookups take their
+ * Q-formats from the table's breakpoints; the law has no breakpoints: its six
+ * inputs (pitch, pitch rate, specific force, two wheel speeds) take the
+ * resolution and range of the vehicle's IMU and encoders, which the table
+ * does not record, and its saturation follows the motor line beyond the
+ * no-load speed with gains spanning decades. A Q-format per input chosen
+ * here would fix the law's resolution and range without those sensors. The
+ * law is {P}_flight_step in {P}_table.c (the float export, single
+ * precision: Cortex-M4F, or soft float on a part without an FPU).
+ */
+"""
+
+
 def _header(table, L: IntLayout, P: str, U: str) -> str:
     guard = f"{U}_TABLE_INT_H"
     return f"""/*
@@ -258,7 +282,7 @@ def _header(table, L: IntLayout, P: str, U: str) -> str:
  * {P}_int_vc_mid[k] = round((bp[k] + bp[k+1]) / 2 * 2^F) that are <= the
  * input, so a point on a midpoint goes up.
  */
-#ifndef {guard}
+{_flight_note(table, P)}#ifndef {guard}
 #define {guard}
 
 #include <stdint.h>
