@@ -2,9 +2,21 @@
 
 Prints the median and the mean process CPU time of a seeded sample of trials
 of each design (one process, so the figure does not depend on the load of
-other processes), and the projected CPU time of the main job's DoE.
+other processes), the median CPU time per step, and the projected CPU time of
+the main job's DoE.
 
     python benchmarks/bench_trial_cpu.py [N_PER_DESIGN]
+
+The mean of a 12-trial sample follows the few long runs in it (a 3 s run to
+``max_time_s`` is 6 % of the torque campaign's sample and 40 % of its CPU), so
+compare two commits by the cost per step and by the steps of the whole designs
+(the ``n_steps`` column of ``data/``), not by the projection alone.
+The motor line and the rotor's inertia against commit ff61883 (before them), this
+machine, back to back, medians of three alternating rounds of 12 trials per design
+(PYTHONPATH set to each commit): projected 188 against 190 CPU s, 29.6 against
+29.9 us per step; over the whole designs (``data/``, 473 trials) the runs have
+1.8 % fewer steps (5.40 M against 5.30 M), so the main job's DoE costs about 1 %
+less. Before the slip loop was compiled the same rounds gave 210 CPU s projected.
 """
 
 from __future__ import annotations
@@ -20,15 +32,17 @@ from surrogate.sim import simulate_row
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def cpu_per_trial(design, n: int) -> list:
+def cpu_per_trial(design, n: int) -> tuple[list, list]:
+    """CPU seconds and steps of every ``len // n``-th trial of ``design``, ``n`` of them."""
     trials = design.trials()
     step = max(1, len(trials) // n)
-    out = []
+    cpu, steps = [], []
     for trial in trials[::step][:n]:
         t0 = time.process_time()
-        simulate_row(trial, design.config)
-        out.append(time.process_time() - t0)
-    return out
+        row = simulate_row(trial, design.config)
+        cpu.append(time.process_time() - t0)
+        steps.append(max(int(row["n_steps"]), 1))
+    return cpu, steps
 
 
 def main(n: int = 12) -> None:
@@ -36,11 +50,13 @@ def main(n: int = 12) -> None:
     for ref in ("paper", ROOT / "studies/designs/heldout.toml",
                 ROOT / "studies/designs/torque_campaign.toml"):
         d = load_design(str(ref))
-        t = cpu_per_trial(d, n)
+        t, steps = cpu_per_trial(d, n)
         mean = statistics.fmean(t)
         total += mean * len(d)
+        per_step = statistics.median(c / s * 1e6 for c, s in zip(t, steps, strict=True))
         print(f"{d.name:16s} trials {len(d):4d}  CPU s/trial median {statistics.median(t):.3f} "
-              f"mean {mean:.3f} (sample {len(t)})")
+              f"mean {mean:.3f} (sample {len(t)}, {sum(steps)} steps)  "
+              f"CPU us/step median {per_step:.1f}")
     print(f"main job DoE: projected {total:.0f} CPU s, {total / 2:.0f} s on 2 workers")
 
 

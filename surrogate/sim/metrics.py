@@ -39,7 +39,8 @@ Definitions (paper section 2.1, Figures 5-8, made precise; see
   chassis never reached the terrain.
 - ``slip_front_max``, ``slip_rear_max``: the longitudinal slip ratio of the
   front and the rear wheel with the largest magnitude (signed) over [t1, t2],
-  over every contact carrying a normal force (``slip_samples``);
+  over every contact carrying a normal force
+  (:func:`~surrogate.sim.grip.slip_samples`);
   ``grip_saturated_front``, ``grip_saturated_rear``: at one of them the slip
   velocity reached the friction law's dynamic transition velocity
   (``contact.friction_velocity_mm_s``), where the tangential force is
@@ -53,19 +54,12 @@ import math
 import numpy as np
 
 from surrogate.sim.columns import DATASET_COLUMNS
-from surrogate.sim.contact import ContactLaw
-from surrogate.sim.kinematics import wheel_centres
-from surrogate.sim.terrain import GROUND, contacts
+from surrogate.sim.grip import SLIP_MIN_SPEED_M_S, grip_columns, slip_ratio, slip_samples
 
 __all__ = ["compute_metrics", "time_series", "rear_wheel_x", "chassis_kinetic_energy",
            "slip_ratio", "slip_samples", "SLIP_MIN_SPEED_M_S"]
 
 NAN = float("nan")
-
-SLIP_MIN_SPEED_M_S = 0.1
-"""Smallest denominator of the slip ratio (m/s): below it a wheel at rest, where
-(r w - v_t) / max(|r w|, |v_t|) is 0 / 0, reads as a slip velocity over 0.1 m/s
-(a tenth of the slowest DoE speed's 3 m/s: it never acts while the vehicle runs)."""
 
 
 def chassis_kinetic_energy(traj) -> np.ndarray:
@@ -83,117 +77,6 @@ def rear_wheel_x(traj) -> np.ndarray:
     return traj["x"] + np.cos(th) * g.rear_attach_x_m + np.sin(th) * (
         g.rear_attach_z_m + traj["qrz"]
     )
-
-
-def slip_ratio(rolling_m_s, tangential_m_s, min_speed_m_s: float = SLIP_MIN_SPEED_M_S):
-    """Longitudinal slip ratio ``(r w - v_t) / max(|r w|, |v_t|, v_min)``.
-
-    Positive when the wheel turns faster than it rolls (driving), negative when
-    it turns slower (braking, or sliding), 1 for a wheel spinning in place.
-
-    Parameters
-    ----------
-    rolling_m_s : float or ndarray
-        ``r w``: the wheel's spin times the distance from its centre to the
-        contact point (m/s).
-    tangential_m_s : float or ndarray
-        ``v_t``: the wheel centre's velocity along the contact tangent (m/s).
-    min_speed_m_s : float, default=SLIP_MIN_SPEED_M_S
-        ``v_min``, the guard of the denominator.
-
-    Examples
-    --------
-    >>> round(float(slip_ratio(5.0, 4.0)), 12)
-    0.2
-    >>> float(slip_ratio(3.0, 6.0))
-    -0.5
-    >>> round(float(slip_ratio(0.02, 0.0)), 12)
-    0.2
-    """
-    w = np.asarray(rolling_m_s, dtype=float)
-    v = np.asarray(tangential_m_s, dtype=float)
-    return (w - v) / np.maximum(np.maximum(np.abs(w), np.abs(v)), min_speed_m_s)
-
-
-def slip_samples(traj, wheel: str, start: int = 0, stop: int | None = None):
-    """Slip ratio and slip velocity of one wheel at every loaded contact of samples
-    ``start:stop``.
-
-    At a contact with unit normal n = (nx, nz) from the terrain to the wheel
-    centre (the ground: vertical; the obstacle's corner: along the line from
-    the corner to the centre; a face: horizontal), the tangent is
-    t = (nz, -nx), forward along the surface, and ``v_t`` the wheel centre's
-    velocity along t (:func:`~surrogate.sim.kinematics.wheel_centres`). The
-    rolling speed is the wheel's absolute spin (pitch rate plus wheel joint
-    speed) times the distance from the centre to the contact, and the slip
-    velocity ``v_t - r w`` is the one the contact law's friction sees
-    (:func:`~surrogate.sim.forces.wheel_contacts`). A contact counts while its
-    recorded normal force (``n_<wheel>_ground`` or ``n_<wheel>_obs``) is positive.
-    The contact (feature, normal, distance) is the one of the sample's
-    start-of-step state, the velocities those at the end of its step (the next
-    sample; the last sample's own): the contact law evaluates friction
-    implicitly at the end-of-step slip velocity, so that is the slip its force
-    acted at. (At the step a collision begins, the start-of-step slip is the
-    kinematic mismatch of the wheel's spin with the new contact, 1 - cos(theta)
-    = h / r on the obstacle's corner, which the impact's friction removes
-    within that one step.)
-
-    Parameters
-    ----------
-    traj : Trajectory
-    wheel : {"front", "rear"}
-    start, stop : int
-        Sample range.
-
-    Returns
-    -------
-    index, slip, slip_velocity_m_s : ndarray
-        Sample index, slip ratio (:func:`slip_ratio`) and slip velocity of every
-        loaded contact, in sample order (two contacts of a sample both appear).
-    """
-    g, r = traj.geometry, traj.config.vehicle.wheel_radius_m
-    n = traj.data.shape[0]
-    sl = slice(start, stop)
-    ks = np.arange(n)[sl]
-    nxt = np.minimum(ks + 1, n - 1)  # the end of each sample's step
-
-    def centres(rows):
-        th = traj["theta"][rows]
-        return wheel_centres(
-            traj["x"][rows], traj["z"][rows], traj["vx"][rows], traj["vz"][rows],
-            traj["theta_dot"][rows], np.cos(th), np.sin(th), traj["qfx"][rows],
-            traj["qfz"][rows], traj["vfx"][rows], traj["vfz"][rows], traj["qrz"][rows],
-            traj["vrz"][rows], g.front_attach_x_m, g.front_attach_z_m, g.rear_attach_x_m,
-            g.rear_attach_z_m)
-
-    pos, vel = centres(ks), centres(nxt)
-    front = wheel == "front"
-    j = 0 if front else 4
-    cx, cz, vx, vz = pos[j], pos[j + 1], vel[j + 2], vel[j + 3]
-    omega = traj["theta_dot"][nxt] + traj["wf" if front else "wr"][nxt]
-    n_ground, n_obs = traj[f"n_{wheel}_ground"][sl], traj[f"n_{wheel}_obs"][sl]
-    h = traj.trial.ho_m
-    idx, roll, tang = [], [], []
-    for k in np.flatnonzero((n_ground > 0.0) | (n_obs > 0.0)):
-        for feat, dist, nx, nz in contacts(cx[k], cz[k], r, traj.x0_m, traj.x1_m, h):
-            if (n_ground[k] if feat == GROUND else n_obs[k]) > 0.0:
-                idx.append(k)
-                roll.append(omega[k] * dist)
-                tang.append(vx[k] * nz - vz[k] * nx)
-    roll, tang = np.asarray(roll, dtype=float), np.asarray(tang, dtype=float)
-    return (np.asarray(idx, dtype=int) + (start or 0), slip_ratio(roll, tang), tang - roll)
-
-
-def _grip(traj, start: int, stop: int) -> dict:
-    """The slip columns over samples ``start:stop``."""
-    vd = ContactLaw.from_config(traj.config.contact).vd
-    out = {}
-    for wheel in ("front", "rear"):
-        _, s, v_slip = slip_samples(traj, wheel, start, stop)
-        if s.size:
-            out[f"slip_{wheel}_max"] = float(s[int(np.argmax(np.abs(s)))])
-            out[f"grip_saturated_{wheel}"] = bool(np.any(np.abs(v_slip) >= vd))
-    return out
 
 
 def _first(mask: np.ndarray, start: int = 0) -> int | None:
@@ -364,7 +247,7 @@ def compute_metrics(traj) -> dict:
     row["cdwo_s"] = float(t_ce - t[i1])
     row["dxw_max_m"] = float(shortening[seg].max())
     row["dxw_exceeds_limit"] = bool(row["dxw_max_m"] > row["dxw_limit_m"])
-    row.update(_grip(traj, seg.start, seg.stop))
+    row.update(grip_columns(traj, seg.start, seg.stop))
     row["tau_max_nm"] = float(max(np.max(np.abs(tau_f[seg])), np.max(np.abs(tau_r[seg]))))
     row["tau_mean_nm"] = float(np.average(0.5 * (tau_f[seg] + tau_r[seg]),
                                           weights=traj["dt"][seg]))
