@@ -10,6 +10,10 @@ The motor line and the drivetrain's inertia (commit ff61883 before them, back to
 back, CPU time, medians of six alternating rounds of nine trials): 0.181 s against
 0.188 s per trial, 29.4 against 30.2 us per step (+2.8 %; the run has 6213 steps
 instead of 6181).
+With the slip computed in one compiled loop (three alternating rounds of nine,
+wall time, medians): 0.179 s against 0.189 s per trial, 28.9 against 30.4 us per
+step; the step loop alone (``run_trial`` on a reused client, CPU time): 28.0
+against 28.5 us per step (+1.6 %), the metrics 1.3 against 2.4 ms.
 """
 
 import argparse

@@ -12,11 +12,15 @@ The mean of a 12-trial sample follows the few long runs in it (a 3 s run to
 compare two commits by the cost per step and by the steps of the whole designs
 (the ``n_steps`` column of ``data/``), not by the projection alone.
 The motor line and the rotor's inertia against commit ff61883 (before them), this
-machine, back to back, medians of three alternating rounds of 12 trials per design
-(PYTHONPATH set to each commit): projected 188 against 190 CPU s, 29.6 against
-29.9 us per step; over the whole designs (``data/``, 473 trials) the runs have
-1.8 % fewer steps (5.40 M against 5.30 M), so the main job's DoE costs about 1 %
-less. Before the slip loop was compiled the same rounds gave 210 CPU s projected.
+machine, back to back, three alternating rounds of 12 trials per design (PYTHONPATH
+set to each commit), medians: projected 182 against 187 CPU s (+2.7 %; 197 s,
++8 %, with the slip computed in a Python loop, commit 63570fd); CPU per step
+31.0 / 30.3 / 30.6 us against 32.9 / 31.3 / 31.0 us (paper / held-out / torque
+campaign; single rounds vary by 10 %). The samples have 5.8 % more, 5.3 % fewer
+and 2.5 % more steps than before; the whole designs (``data/``, 473 trials) 1.8 %
+fewer (5.30 M against 5.40 M). The step loop alone, with a reused client (11 runs
+of three trials, two alternating rounds): 28.5 against 28.0 us per step (+1.6 %);
+the metrics 2.4 against 1.3 ms per trial (+0.6 % of a trial).
 """
 
 from __future__ import annotations

@@ -2,12 +2,11 @@
 velocity at every loaded contact, and the dataset's grip columns.
 
 The wheel centres and their velocities are computed for all samples at once
-(:func:`~surrogate.sim.kinematics.wheel_centres` on arrays); the contacts of each
-loaded sample come from the compiled terrain geometry
-(:func:`~surrogate.sim.terrain.terrain_contacts`) in one compiled loop
-(:func:`_loaded_contacts`), which does in machine code the same floating-point
-operations, in the same order, as a Python loop over
-:func:`~surrogate.sim.terrain.contacts` would.
+(``surrogate.sim.kinematics.wheel_centres`` on arrays); the contacts of each
+loaded sample come from the compiled terrain geometry of
+:mod:`surrogate.sim.terrain` in one compiled loop, which does in machine code
+the same floating-point operations, in the same order, as a Python loop over
+``surrogate.sim.terrain.contacts`` would: the columns are the same to the bit.
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ Definitions (paper section 2.1, Figures 5-8, made precise; see
 - ``slip_front_max``, ``slip_rear_max``: the longitudinal slip ratio of the
   front and the rear wheel with the largest magnitude (signed) over [t1, t2],
   over every contact carrying a normal force
-  (:func:`~surrogate.sim.grip.slip_samples`);
+  (``surrogate.sim.grip.slip_samples``);
   ``grip_saturated_front``, ``grip_saturated_rear``: at one of them the slip
   velocity reached the friction law's dynamic transition velocity
   (``contact.friction_velocity_mm_s``), where the tangential force is
