@@ -85,7 +85,10 @@ class ControllerSpec:
 
     ``z_ho``, ``z_vc`` are the trial's standard-normal draws: the measured
     inputs are ``ho + sigma_ho_m z_ho`` and ``vc + sigma_vc_m_s z_vc``.
-    ``lookup`` is ``"python"``, ``"c"`` or ``"baseline"``.
+    ``lookup`` is ``"python"``, ``"c"`` or ``"baseline"``. ``flight`` is the flight
+    law the controller runs from take-off to touchdown: ``""`` none, ``"python"`` the
+    table's law as :class:`~surrogate.control.flight.FlightLaw`, ``"c"`` its exported C;
+    ``flight_sha256`` the digest of the table's law (part of the trial's key).
     """
 
     table_sha256: str
@@ -97,10 +100,14 @@ class ControllerSpec:
     sigma_vc_m_s: float = 0.0
     z_ho: float = 0.0
     z_vc: float = 0.0
+    flight: str = ""
+    flight_sha256: str = ""
 
     def to_dict(self) -> dict:
-        """The fields as a plain mapping (part of a trial's key in the store)."""
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+        """The fields as a plain mapping (part of a trial's key in the store; a controller
+        without a flight law leaves its flight fields out)."""
+        return {k: getattr(self, k) for k in self.__dataclass_fields__
+                if self.flight or k not in ("flight", "flight_sha256")}
 
 
 class BaselineLookup:

@@ -93,11 +93,20 @@ POLICY_COLUMNS = ("torque_policy", "p_cross", "p_tip")
 N_CAV = 33
 N_TAU = 21
 _BASE = (DELTA_EC, PITCH, CDWO, DXW)
+BALLISTIC = "pitch_rate_ballistic_rad_s"
 _BIND_FRACTION = 0.01
 
 
 def _tau(m: str) -> str:
     return m + "@tau"
+
+
+def pitch_metric(fits) -> str:
+    """The pitch rate the optimiser minimises: the ballistic phase's own
+    (``pitch_rate_ballistic_rad_s``) when the fits have it for both policies,
+    else the reading at t2."""
+    metrics = set(getattr(fits, "metrics", ()))
+    return BALLISTIC if BALLISTIC in metrics and _tau(BALLISTIC) in metrics else PITCH
 
 
 def has_policies(fits) -> bool:
@@ -114,7 +123,9 @@ def has_policies(fits) -> bool:
 
 def _evaluate(fits, ho, X, policy, cfg, limit, landing):
     suffix = "@tau" if policy == POLICY_CONSTANT else ""
-    out = {m: np.asarray(fits.predict(m + suffix, ho, X), float) for m in _BASE}
+    pm = pitch_metric(fits)
+    out = {m: np.asarray(fits.predict(m + suffix, ho, X), float)
+           for m in dict.fromkeys((*_BASE, pm))}
     c = cfg.constraint
     hi = out[DXW]
     if c.margin == "prediction":
@@ -126,7 +137,7 @@ def _evaluate(fits, ho, X, policy, cfg, limit, landing):
     out["p_tip"] = fits.probability("tipped_over", policy, ho, X)
     if landing:
         out[LANDING] = np.asarray(fits.predict(LANDING + suffix, ho, X), float)
-    F = np.stack([out[DELTA_EC], np.abs(out[PITCH]), -out[CDWO]], axis=-1)
+    F = np.stack([out[DELTA_EC], np.abs(out[pm]), -out[CDWO]], axis=-1)
     ok = ((out["dxw_bound"] <= limit) & (out["p_cross"] >= c.p_cross_min)
           & (out["p_tip"] <= c.p_tip_max))
     return out, F, ok
@@ -147,7 +158,7 @@ def _half_widths(fits, ho, X, policy, level):
     ``level`` (ΔEc, pitch rate, CDWO: the same for |pitch| and -CDWO)."""
     suffix = "@tau" if policy == POLICY_CONSTANT else ""
     out = []
-    for m in (DELTA_EC, PITCH, CDWO):
+    for m in (DELTA_EC, pitch_metric(fits), CDWO):
         lo, hi = fits.predict_interval(m + suffix, ho, X, level=level, kind="observation")
         out.append(0.5 * (np.asarray(hi, float) - np.asarray(lo, float)))
     return np.stack(out, axis=-1)
@@ -382,19 +393,21 @@ def _row(out, k, e, v, c_ns, t_nm, pol, value, reasons, binding, limit, landing)
         "torque_policy": pol, "p_cross": float(out["p_cross"][k]),
         "p_tip": float(out["p_tip"][k]),
     }
+    if BALLISTIC in out:
+        row[BALLISTIC] = float(out[BALLISTIC][k])
     if landing:
         row[LANDING] = float(out[LANDING][k])
     return row
 
 
-def _normalisation(frame, norms) -> dict:
+def _normalisation(frame, norms, pitch: str = PITCH) -> dict:
     """The per-cell objective ranges, in the frame's row order."""
     order = {key: i for i, (key, _, _) in enumerate(norms)}
     keys = list(zip(frame["vc_m_s"].astype(float), frame["ho_m"].astype(float), strict=True))
     return {
         "lo": [[float(x) for x in norms[order[k]][1]] for k in keys],
         "hi": [[float(x) for x in norms[order[k]][2]] for k in keys],
-        "objectives": ["delta_ec_j", "abs_pitch_rate_t2_rad_s", "neg_cdwo_s"],
+        "objectives": ["delta_ec_j", f"abs_{pitch}", "neg_cdwo_s"],
         "source": "per cell: the range of each objective over the cell's admissible points "
                   "of both policies (every point where none is admissible)",
     }
@@ -419,9 +432,12 @@ def _policy_meta(fits, cfg, grid: _PolicyCells, frame, counts, n_guarded, elapse
     units = dict(UNITS, p_cross="1", p_tip="1", torque_policy="-")
     if grid.landing:
         units[LANDING] = "deg"
+    if pitch_metric(fits) == BALLISTIC:
+        units[BALLISTIC] = "rad/s"
     meta = table_meta(fits_sha256=str(fits.digest()), config=cfg.to_dict(),
                       config_sha256=cfg.digest(), limits=cfg.table_limits(),
-                      method=cfg.method.name, pitch_model=_tau(PITCH), tau_source="optimised")
+                      method=cfg.method.name, pitch_model=_tau(pitch_metric(fits)),
+                      tau_source="optimised")
     meta.update({
         "tau_rule": None,
         "torque_policy": {
@@ -467,7 +483,8 @@ def optimise_policy_table(fits, cfg, setup):
             rows.append(row)
             norms.append(norm)
             n_guarded += guarded
-    cols = list(TABLE_COLUMNS) + list(POLICY_COLUMNS) + ([LANDING] if grid.landing else [])
+    cols = (list(TABLE_COLUMNS) + list(POLICY_COLUMNS) + ([LANDING] if grid.landing else [])
+            + ([BALLISTIC] if pitch_metric(fits) == BALLISTIC else []))
     _fill_hold_tau(rows, list(map(float, vc)), list(map(float, ho)))
     frame = pd.DataFrame(rows, columns=cols)
     frame = frame.sort_values(["vc_m_s", "ho_m"], kind="stable").reset_index(drop=True)
@@ -476,7 +493,7 @@ def optimise_policy_table(fits, cfg, setup):
     elapsed = time.perf_counter() - t0
     counts = frame.loc[frame.feasible, "torque_policy"].value_counts().to_dict()
     meta = _policy_meta(fits, cfg, grid, frame, counts, n_guarded, elapsed)
-    meta["normalisation"] = _normalisation(frame, norms)
+    meta["normalisation"] = _normalisation(frame, norms, pitch_metric(fits))
     log.info("optimised %d cells with torque policies in %.3f s (%d infeasible; %s)",
              len(frame), elapsed, meta["n_infeasible"], counts)
     return CrossingTable(frame, vc.copy(), ho.copy(), meta)

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import logging
 import os
 from collections.abc import Callable
@@ -78,8 +79,43 @@ class Stage:
 
 
 def _sim_config_file(ctx) -> Path | None:
-    """The study's [simulator] table (a design file may carry its own instead)."""
+    """The study's [simulator] table with the flight stage's law, or the study's
+    [simulator] table (a design file may carry its own instead)."""
+    if ctx.study.flight.enabled:
+        return ctx.path("flight", "simulator.toml")
     return ctx.path("config", "simulator.toml") if ctx.study.simulator else None
+
+
+def _verify_sim_config(ctx) -> Path:
+    """The vehicle the closed-loop check simulates."""
+    return _sim_config_file(ctx) or ctx.path("config", "simulator.toml")
+
+
+def _flight_run(ctx):
+    from surrogate.sim.config import load_sim_config
+    from surrogate.stages.flight import choose_flight_law
+
+    return choose_flight_law(load_sim_config(ctx.path("config", "simulator.toml")),
+                             ctx.study.flight, ctx.path("flight"),
+                             jobs=None if ctx.scheduler else ctx.jobs, scheduler=ctx.scheduler,
+                             progress=False if ctx.quiet else None)
+
+
+def _flight_meta(ctx) -> dict | None:
+    """The table's flight law: the chosen parameters and the drive's motor line."""
+    if not ctx.study.flight.enabled:
+        return None
+    from surrogate.sim.config import load_sim_config
+
+    result = ctx.result("flight", "flight", "flight.json")
+    if not isinstance(result, dict):
+        result = json.loads(Path(result).read_text())
+    drive = load_sim_config(ctx.path("flight", "simulator.toml")).drive
+    return {"params": result["params"],
+            "motor": {"stall_torque_nm": drive.stall_torque_nm,
+                      "no_load_speed_rad_s": drive.no_load_speed_rad_s,
+                      "torque_limit_nm": drive.motor_torque_limit_nm,
+                      "brake_torque_limit_nm": drive.brake_torque_limit_nm}}
 
 
 def _doe_options(ctx):
@@ -136,6 +172,8 @@ def _doe_inputs(ctx):
 
     s = ctx.study
     files = {"config/simulator.toml": ctx.path("config", "simulator.toml")}
+    if ctx.study.flight.enabled:
+        files["flight/simulator.toml"] = ctx.path("flight", "simulator.toml")
     for key in ("design", "heldout", "campaign"):
         ref = getattr(s.doe, key)
         if ref and ref not in _named_designs() and Path(s.resolve(ref)).is_file():
@@ -190,7 +228,7 @@ def _optimise_run(ctx):
     return optimise_fits(ctx.result("fit", "fit", "fits.json"),
                          load_optimise_config(ctx.path("config", "optimise.toml")),
                          out=ctx.path("optimise", "table.csv"),
-                         figures=ctx.path("optimise", "figures"))
+                         figures=ctx.path("optimise", "figures"), flight=_flight_meta(ctx))
 
 
 def _export_run(ctx):
@@ -224,7 +262,7 @@ def _verify_run(ctx):
     report = verify_closed_loop(ctx.result("optimise", "optimise", "table.csv"),
                                 _verify_options(ctx),
                                 fits=ctx.result("fit", "fit", "fits.json"),
-                                sim_config=ctx.path("config", "simulator.toml"),
+                                sim_config=_verify_sim_config(ctx),
                                 out=ctx.path("verify", "verify.csv"),
                                 jobs=None if ctx.scheduler else ctx.jobs,
                                 scheduler=ctx.scheduler,
@@ -264,6 +302,10 @@ def _relative(path, run_dir) -> str:
 
 
 STAGES = (
+    Stage("flight", _flight_run, lambda c: c.study.flight.to_dict(),
+          lambda c: _files(c, "config/simulator.toml"),
+          lambda c: [c.path("flight", "flight.json"), c.path("flight", "simulator.toml")],
+          enabled=lambda c: c.study.flight.enabled),
     Stage("doe", _doe_run, _doe_key_options, _doe_inputs, _doe_outputs),
     Stage("fit", _fit_run, lambda c: c.study.fit.to_dict(),
           lambda c: _files(c, "doe/dataset.csv",
@@ -271,14 +313,17 @@ STAGES = (
                            *(["doe/campaign.csv"] if c.study.doe.campaign else [])),
           _fit_outputs),
     Stage("optimise", _optimise_run, lambda c: {},
-          lambda c: _files(c, "fit/fits.json", "config/optimise.toml"),
+          lambda c: _files(c, "fit/fits.json", "config/optimise.toml",
+                           *(["flight/flight.json", "flight/simulator.toml"]
+                             if c.study.flight.enabled else [])),
           lambda c: [c.path("optimise", "table.csv")]),
     Stage("export", _export_run, lambda c: c.study.export.to_dict(),
           lambda c: _files(c, "optimise/table.csv",
                            *(("fit/fits.json",) if "mat" in c.study.export.formats else ())),
           lambda c: [c.path("export")]),
     Stage("verify", _verify_run, _verify_key_options,
-          lambda c: _files(c, "optimise/table.csv", "fit/fits.json", "config/simulator.toml"),
+          lambda c: _files(c, "optimise/table.csv", "fit/fits.json", "config/simulator.toml",
+                           *(["flight/simulator.toml"] if c.study.flight.enabled else [])),
           lambda c: [c.path("verify", "verify.csv")],
           enabled=lambda c: c.study.verify.points > 0),
     Stage("report", _report_run, lambda c: {}, _report_inputs,

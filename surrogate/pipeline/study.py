@@ -12,6 +12,7 @@ A study names its run directory and gives one table per stage::
     campaign = "designs/torque_campaign.toml"  # optional torque campaign, fitted too
 
     [simulator]                     # SimConfig overrides: [simulator.vehicle] ...
+    [flight]                        # the landing law: enabled, tuned on crossings
     [fit]                           # surrogate fit options
     [optimise]                      # the optimiser config (as for surrogate optimise --config)
     [export]                        # formats and symbol prefix
@@ -45,6 +46,7 @@ from surrogate.errors import InputError
 from surrogate.stages.doe import DoeOptions
 from surrogate.stages.export import ExportOptions
 from surrogate.stages.fit import FitOptions
+from surrogate.stages.flight import FlightOptions
 from surrogate.verify import VerifyOptions
 
 __all__ = ["Study", "load_study", "STUDY_DEFAULTS", "DoeSection", "ReportSection"]
@@ -111,6 +113,7 @@ class Study:
     path: Path
     study: StudySection = field(default_factory=StudySection)
     doe: DoeSection = field(default_factory=DoeSection)
+    flight: FlightOptions = field(default_factory=FlightOptions)
     fit: FitOptions = field(default_factory=lambda: _default("fit"))
     export: ExportOptions = field(default_factory=ExportOptions)
     verify: VerifyOptions = field(default_factory=lambda: _default("verify"))
@@ -149,7 +152,7 @@ def _named_designs():
     return NAMED_DESIGNS
 
 
-_SECTIONS = {"study": StudySection, "doe": DoeSection, "fit": FitOptions,
+_SECTIONS = {"study": StudySection, "doe": DoeSection, "flight": FlightOptions, "fit": FitOptions,
              "export": ExportOptions, "verify": VerifyOptions, "report": ReportSection}
 _RAW = ("simulator", "optimise")
 

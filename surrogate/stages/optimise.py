@@ -30,7 +30,7 @@ def check_out(out) -> None:
         raise InputError(f"--out directory {str(path.parent)!r} does not exist; create it first")
 
 
-def optimise_fits(fits, config=None, *, out=None, figures=None):
+def optimise_fits(fits, config=None, *, out=None, figures=None, flight=None):
     """Optimise c_AV and τ at every vc x hO breakpoint; write the table.
 
     Parameters
@@ -45,6 +45,10 @@ def optimise_fits(fits, config=None, *, out=None, figures=None):
         (:func:`table_paths`); checked before anything is optimised.
     figures : str or Path, optional
         Also write heatmaps and Pareto fronts of some cells into this directory.
+    flight : dict, optional
+        The flight law the vehicle runs after the climb (``{"params": ..., "motor":
+        ...}``, :mod:`surrogate.stages.flight`): carried in the table's metadata, so
+        that its exports and the closed-loop check run it.
 
     Returns
     -------
@@ -72,6 +76,8 @@ def optimise_fits(fits, config=None, *, out=None, figures=None):
     cfg = config or OptimiseConfig()
     surrogates = load_fits(fits) if isinstance(fits, (str, Path)) else fits
     table = optimise_table(surrogates, cfg)
+    if flight is not None:
+        table.meta["flight"] = flight
     if figures is not None:
         from surrogate.optimise.plots import write_figures
 

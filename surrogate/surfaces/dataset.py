@@ -12,6 +12,7 @@ metric                        variables                   model
 ``cdwo_s``                    vc_m_s, cav_ns_mm           poly23 (eq. 4)
 ``dxw_max_m``                 vc_m_s, cav_ns_mm           best CV of poly11..poly33
 ``landing_pitch_deg``         vc_m_s, cav_ns_mm           best CV (if present)
+``pitch_rate_ballistic_rad_s``  vc_m_s, cav_ns_mm         poly32 (if present)
 ``<metric>@tau``              vc_m_s, cav_ns_mm, tau_nm   poly321 (pitch), CV
 ============================  ==========================  =================
 
@@ -31,6 +32,10 @@ column, on the trials that landed on their wheels (finite value, and
 pitch of a landing, not the angle at which a tumbling body first touches
 the ground; whether it tips over is the tip-over classifier's
 (:mod:`surrogate.surfaces.outcomes`).
+``pitch_rate_ballistic_rad_s`` (the rotation the vehicle keeps through its
+flight where it flies, else the pitch rate at t2: the paper's δ̇ as the
+optimiser uses it) is fitted when the dataset has the column, with equation
+3's form.
 """
 
 from __future__ import annotations
@@ -78,7 +83,7 @@ logger = logging.getLogger(__name__)
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m")
 TAU_METRIC = "pitch_rate_t2_rad_s@tau"
 #: Metrics fitted when the dataset has their column (trials with NaN skipped).
-OPTIONAL_METRICS = ("landing_pitch_deg",)
+OPTIONAL_METRICS = ("landing_pitch_deg", "pitch_rate_ballistic_rad_s")
 #: Suffix of a torque-aware model's name.
 TAU_SUFFIX = "@tau"
 VARIABLES = ("vc_m_s", "cav_ns_mm")
@@ -93,6 +98,8 @@ DEFAULT_MODELS = {
     "dxw_max_m": CV_CHOICE,
     TAU_METRIC: "poly321",
     "landing_pitch_deg": CV_CHOICE,
+    "pitch_rate_ballistic_rad_s": "poly32",
+    "pitch_rate_ballistic_rad_s@tau": "poly321",
     **{m + "@tau": CV_CHOICE for m in ("delta_ec_j", "cdwo_s", "dxw_max_m",
                                        "landing_pitch_deg")},
 }
@@ -113,6 +120,7 @@ PLAUSIBLE = {
     TAU_DATA_COLUMN: (-1e4, 1e4, "N m"),
     "delta_ec_j": (-1e7, 1e7, "J"),
     "pitch_rate_t2_rad_s": (-1e5, 1e5, "rad/s"),
+    "pitch_rate_ballistic_rad_s": (-1e5, 1e5, "rad/s"),
     "cdwo_s": (-1e4, 1e4, "s"),
     "dxw_max_m": (-1e2, 1e2, "m"),
 }

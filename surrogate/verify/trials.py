@@ -28,7 +28,8 @@ from pathlib import Path
 from surrogate.control import BaselineLookup, ControllerSpec, TableController, TableLookup
 from surrogate.errors import InputError
 
-__all__ = ["controlled_row", "make_lookup", "TRIAL_FUNCTION", "controller_specs",
+__all__ = ["controlled_row", "make_lookup", "make_flight_law", "flight_sha256",
+           "TRIAL_FUNCTION", "controller_specs",
            "simulate_in_process", "simulate_with_runner", "build_failures"]
 
 log = logging.getLogger(__name__)
@@ -37,6 +38,52 @@ TRIAL_FUNCTION = "surrogate.verify.trials:controlled_row"
 """The runner's ``module:name`` of :func:`controlled_row` (part of every trial's key)."""
 
 _LOOKUPS: dict = {}
+_FLIGHT_TABLES: dict = {}
+
+
+def flight_sha256(table) -> str:
+    """The digest of a table's flight law (its ``meta["flight"]``), or ``""`` without one."""
+    import hashlib
+    import json
+
+    entry = table.meta.get("flight")
+    if entry is None:
+        return ""
+    return hashlib.sha256(json.dumps(entry, sort_keys=True).encode()).hexdigest()
+
+
+def make_flight_law(table_path, table_sha256: str, kind: str, digest: str):
+    """A fresh flight law of the table at ``table_path``: its Python twin or its C.
+
+    Parameters
+    ----------
+    kind : {"python", "c"}
+    digest : str
+        :func:`flight_sha256` of the table when the verification started.
+    """
+    key = (str(table_path), table_sha256)
+    if key not in _FLIGHT_TABLES:
+        from surrogate.optimise import read_table
+
+        _FLIGHT_TABLES[key] = read_table(table_path)
+    table = _FLIGHT_TABLES[key]
+    if flight_sha256(table) != digest:
+        raise InputError(f"the flight law of table {str(table_path)!r} changed during the "
+                         "verification; run it again")
+    if kind == "python":
+        from surrogate.control.flight_meta import flight_law_of
+
+        return flight_law_of(table)
+    if kind != "c":
+        raise InputError(f"flight must be 'python' or 'c', got {kind!r}")
+    from surrogate.verify.sil import CompilerMissing, SilBuildError, load_flight_law
+
+    try:
+        return load_flight_law(table)
+    except SilBuildError:
+        raise
+    except (CompilerMissing, InputError) as exc:  # stored as a build failure: run again
+        raise SilBuildError(str(exc)) from None
 
 
 def make_lookup(table_path, table_sha256: str, lookup: str):
@@ -100,14 +147,22 @@ def controlled_row(trial: dict, config=None) -> dict:
     from surrogate.sim.stepper import run_trial
 
     cfg = config or SimConfig()
+    if getattr(cfg, "flight", None) is not None and cfg.flight.enabled:
+        # the controller brings its own law (or none: the baseline), never the config's
+        import dataclasses
+
+        cfg = dataclasses.replace(cfg, flight=dataclasses.replace(cfg.flight, enabled=False))
     spec = ControllerSpec(**spec)
     if spec.lookup == "baseline":
         look = BaselineLookup(spec.initial_cav_ns_mm)
     else:
         look = make_lookup(trial["controller_table"], spec.table_sha256, spec.lookup)
+    law = (make_flight_law(trial["controller_table"], spec.table_sha256, spec.flight,
+                           spec.flight_sha256) if spec.flight else None)
     t = validate_trial(trial["ho_m"], trial["vc_m_s"], spec.initial_cav_ns_mm, None, cfg)
     traj = run_trial(t, cfg, controller=TableController(
-        spec, look, cfg.drive, t.vc_m_s, wheel_radius_m=cfg.vehicle.wheel_radius_m))
+        spec, look, cfg.drive, t.vc_m_s, wheel_radius_m=cfg.vehicle.wheel_radius_m,
+        flight_law=law))
     row = compute_metrics(traj)
     ev = traj.events
     if "cav_command_ns_mm" in ev:
@@ -120,9 +175,13 @@ def controlled_row(trial: dict, config=None) -> dict:
     return row
 
 
-def controller_specs(table_sha256: str, lookup: str, cav0_ns_mm: float, loop, z) -> list[dict]:
-    """The controller mappings of the points whose noise draws are ``z`` (n, 2), at ``loop``."""
-    return [ControllerSpec(table_sha256=table_sha256, lookup=lookup,
+def controller_specs(table_sha256: str, lookup: str, cav0_ns_mm: float, loop, z,
+                     flight: str = "", flight_digest: str = "") -> list[dict]:
+    """The controller mappings of the points whose noise draws are ``z`` (n, 2), at ``loop``
+    (``flight``, ``flight_digest``: the flight law, see
+    :class:`~surrogate.control.ControllerSpec`)."""
+    return [ControllerSpec(table_sha256=table_sha256, lookup=lookup, flight=flight,
+                           flight_sha256=flight_digest,
                            detection_distance_m=float(loop.detection_distance_m),
                            damper_time_constant_s=float(loop.damper_time_constant_s),
                            initial_cav_ns_mm=float(cav0_ns_mm), sigma_ho_m=float(loop.sigma_ho_m),
@@ -167,7 +226,8 @@ def simulate_with_runner(trials, config, work, table_path, jobs, scheduler, stor
     from surrogate.verify.design import ControlledDesign
 
     for t in trials:
-        if t.get("controller") is not None and t["controller"]["lookup"] != "baseline":
+        if t.get("controller") is not None and (t["controller"]["lookup"] != "baseline"
+                                                or t["controller"].get("flight")):
             t["controller_table"] = str(table_path)
     design = ControlledDesign.from_trials(trials, config)
     out = Path(work) / "verify_trials.csv"
