@@ -110,12 +110,13 @@ def _flight_meta(ctx) -> dict | None:
     result = ctx.result("flight", "flight", "flight.json")
     if not isinstance(result, dict):
         result = json.loads(Path(result).read_text())
+    from surrogate.control.flight import FlightLawParams
+    from surrogate.control.flight_meta import flight_meta
+
     drive = load_sim_config(ctx.path("flight", "simulator.toml")).drive
-    return {"params": result["params"],
-            "motor": {"stall_torque_nm": drive.stall_torque_nm,
-                      "no_load_speed_rad_s": drive.no_load_speed_rad_s,
-                      "torque_limit_nm": drive.motor_torque_limit_nm,
-                      "brake_torque_limit_nm": drive.brake_torque_limit_nm}}
+    return flight_meta(FlightLawParams.from_dict(result["params"]), drive.stall_torque_nm,
+                       drive.no_load_speed_rad_s, drive.motor_torque_limit_nm,
+                       drive.brake_torque_limit_nm)
 
 
 def _doe_options(ctx):
