@@ -64,13 +64,18 @@ class OpenLoopController:
         The speed PI's gains and the motor line.
     wheel_radius_m : float
         Wheel radius (the motor line's wheel speed from the rim speed).
+    flight_law : FlightLaw, optional
+        The law the simulator runs from take-off to touchdown (None: the simulator's
+        ``flight`` section decides).
     """
 
     detection_distance_m = -math.inf
     damper_time_constant_s = 0.0
 
-    def __init__(self, trial, drive, wheel_radius_m: float = paper.WHEEL_RADIUS_M):
+    def __init__(self, trial, drive, wheel_radius_m: float = paper.WHEEL_RADIUS_M,
+                 flight_law=None):
         self.initial_cav_ns_mm = trial.cav_ns_mm
+        self.flight_law = flight_law
         self.wheel_torque = SpeedController(drive, trial.vc_m_s, trial.tau_nm,
                                             wheel_radius_m).wheel_torque
 
@@ -131,6 +136,9 @@ class TableController:
         The speed set-point.
     wheel_radius_m : float
         Wheel radius (the motor line's wheel speed from the rim speed).
+    flight_law : FlightLaw, optional
+        The law the simulator runs from take-off to touchdown (None: the simulator's
+        ``flight`` section decides).
 
     Examples
     --------
@@ -147,8 +155,9 @@ class TableController:
     """
 
     def __init__(self, spec: ControllerSpec, lookup, drive, vc_m_s: float,
-                 wheel_radius_m: float = paper.WHEEL_RADIUS_M):
+                 wheel_radius_m: float = paper.WHEEL_RADIUS_M, flight_law=None):
         self.spec = spec
+        self.flight_law = flight_law
         self.lookup = lookup
         self.detection_distance_m = spec.detection_distance_m
         self.damper_time_constant_s = spec.damper_time_constant_s

@@ -10,9 +10,13 @@ RESULT_COLUMNS = (
     "landing_s", "airborne_s", "landing_pitch_deg", "max_abs_pitch_deg", "lands_on_wheels",
     "n_steps",
     "slip_front_max", "slip_rear_max", "grip_saturated_front", "grip_saturated_rear",
+    "pitch_rate_flight_rad_s", "pitch_rate_flight_mean_rad_s", "touchdown_accel_peak_m_s2",
+    "flight_active_s",
 )
 #: Result columns a dataset written before they existed lacks; reading one fills them with NaN.
 OPTIONAL_COLUMNS = ("slip_front_max", "slip_rear_max", "grip_saturated_front",
-                    "grip_saturated_rear")
+                    "grip_saturated_rear", "pitch_rate_flight_rad_s",
+                    "pitch_rate_flight_mean_rad_s", "touchdown_accel_peak_m_s2",
+                    "flight_active_s")
 DATASET_COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
 STATUSES = ("ok", "did-not-cross", "diverged", "failed")

@@ -19,6 +19,7 @@ from surrogate._typedconfig import ConfigMapping, read_toml, spec
 from surrogate.crossing_table import MOTOR_TORQUE_LIMIT_NM
 from surrogate.errors import InputError
 from surrogate.paper import COG_HEIGHT_M, WHEEL_RADIUS_M
+from surrogate.sim.flightconfig import FlightConfig, ImuConfig
 
 __all__ = [
     "VehicleConfig",
@@ -26,6 +27,8 @@ __all__ = [
     "DriveConfig",
     "SolverConfig",
     "ObstacleConfig",
+    "FlightConfig",
+    "ImuConfig",
     "SimConfig",
     "load_sim_config",
 ]
@@ -354,6 +357,8 @@ class SimConfig(ConfigMapping):
     drive: DriveConfig = field(default_factory=DriveConfig)
     obstacle: ObstacleConfig = field(default_factory=ObstacleConfig)
     solver: SolverConfig = field(default_factory=SolverConfig)
+    flight: FlightConfig = field(default_factory=FlightConfig)
+    imu: ImuConfig = field(default_factory=ImuConfig)
 
     def __post_init__(self):
         v = self.vehicle
@@ -388,6 +393,20 @@ class SimConfig(ConfigMapping):
                 f"({max(sag_f, sag_r):.4g} m), got {v.vertical_stroke_m:g}; "
                 "raise the stroke or the suspension stiffness"
             )
+        if self.flight.enabled:
+            self._check_flight_periods()
+
+    def _check_flight_periods(self):
+        """The law's control period and the IMU's sample period are whole numbers of ticks."""
+        tick = self.solver.time_step_s / self.solver.impact_substeps
+        for name, period in (("flight.control_period_s", self.flight.control_period_s),
+                             ("imu.sample_rate_hz", 1.0 / self.imu.sample_rate_hz)):
+            n = round(period / tick)
+            if n < 1 or abs(n * tick - period) > 1e-9 * period:
+                raise InputError(
+                    f"{name} must give a period that is a whole number of simulator ticks "
+                    f"(solver.time_step_s / solver.impact_substeps = {tick:g} s), got a "
+                    f"period of {period:g} s; pick a multiple of {tick:g} s")
 
     def digest(self) -> str:
         """Stable SHA-256 of the config (part of every trial's key)."""
@@ -399,7 +418,7 @@ def load_sim_config(path: str | Path | None = None) -> SimConfig:
     """Load a :class:`SimConfig` from a TOML file (``None``: the defaults).
 
     The file holds tables ``[vehicle]``, ``[contact]``, ``[drive]``,
-    ``[obstacle]``, ``[solver]``; anything it omits keeps its default.
+    ``[obstacle]``, ``[solver]``, ``[flight]``, ``[imu]``; anything it omits keeps its default.
     """
     if path is None:
         return SimConfig()

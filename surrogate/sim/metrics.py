@@ -44,6 +44,9 @@ Definitions (paper section 2.1, Figures 5-8, made precise; see
   velocity reached the friction law's dynamic transition velocity
   (``contact.friction_velocity_mm_s``), where the tangential force is
   mu_d N. No contact in [t1, t2] (or no t1): NaN.
+- ``pitch_rate_flight_rad_s``, ``pitch_rate_flight_mean_rad_s``,
+  ``touchdown_accel_peak_m_s2``, ``flight_active_s``: the ballistic phase
+  (:mod:`surrogate.sim.flightmetrics`), from the flight's take-off and landing.
 """
 
 from __future__ import annotations
@@ -54,6 +57,7 @@ import numpy as np
 
 from surrogate.sim.columns import DATASET_COLUMNS
 from surrogate.sim.contact import ContactLaw
+from surrogate.sim.flightmetrics import flight_active_s, flight_metrics
 from surrogate.sim.kinematics import wheel_centres
 from surrogate.sim.terrain import GROUND, contacts
 
@@ -300,7 +304,7 @@ def compute_metrics(traj) -> dict:
         torque_policy="hold-speed" if tr.tau_nm is None else "constant",
         dxw_limit_m=cfg.vehicle.dxw_limit_m, n_steps=int(traj.data.shape[0]),
         crossed=False, tipped_over=False, dxw_exceeds_limit=False, lands_on_wheels=False,
-        message=traj.message,
+        message=traj.message, flight_active_s=flight_active_s(traj),
     )
     t = traj["t"]
     if t.size == 0:
@@ -350,6 +354,7 @@ def compute_metrics(traj) -> dict:
             row["landing_s"] = float(t[il])
             row["airborne_s"] = float(t[il] - t[ia])
             row["landing_pitch_deg"] = _wrapped_pitch_deg(traj["theta"][il])
+            row.update(flight_metrics(traj, il, ia))
         elif row["crossed"] and not np.any(traj["airborne"][i2:] > 0.5):
             row["landing_s"] = float(t[i2])
             row["airborne_s"] = 0.0

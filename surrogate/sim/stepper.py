@@ -21,11 +21,13 @@ from itertools import chain
 import numpy as np
 
 from surrogate._pybullet import pybullet as p
+from surrogate.control.flight import FlightLaw
 from surrogate.control.vehicle import OpenLoopController, VehicleController
 from surrogate.sim.config import GRAVITY_M_S2, SimConfig
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.drivetrain import Drivetrain
 from surrogate.sim.events import CrossingEvents
+from surrogate.sim.flightloop import FlightHook
 from surrogate.sim.forces import REDUCED_MAP, Suspension, reduced_inverse_mass
 from surrogate.sim.kinematics import read_state, wheel_centres
 from surrogate.sim.model import (
@@ -91,6 +93,12 @@ class _Scene:
         self.attach = (geom.front_attach_x_m, geom.front_attach_z_m, geom.rear_attach_x_m,
                        geom.rear_attach_z_m)
         half_l, half_h = 0.5 * v.chassis_length_m, 0.5 * v.chassis_height_m
+        law = getattr(controller, "flight_law", None)
+        if law is None and cfg.flight.enabled:
+            law = FlightLaw(cfg.flight.params(), self.drive.motor)
+        self.flight = None if law is None else FlightHook(
+            law, law.params.control_period_s, cfg.imu, trial, sol.max_time_s, policy.tick_s,
+            GRAVITY_M_S2)
         self.geo = (*(float(x) for x in (r, x0, x1, h, half_l, half_h, policy.tick_s,
                                          sol.collision_fine_s, sol.ground_run_up_m,
                                          sol.collision_impact_s)),
@@ -121,6 +129,13 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
     at that axle's wheel speed; the rotor's inertia acts through
     :mod:`~surrogate.sim.drivetrain` (a chassis pitch torque from the change of
     the mean wheel speed).
+
+    A ``controller.flight_law`` (or, when ``cfg.flight.enabled`` and the controller
+    brings none, a :class:`~surrogate.control.flight.FlightLaw` of ``cfg.flight``)
+    steps at its control rate on the IMU's samples (:mod:`surrogate.sim.imu`); while
+    it is active its held torque replaces ``wheel_torque`` (which is then not
+    called), clipped per axle the same way, and no step crosses one of its instants
+    (:mod:`surrogate.sim.flightloop`). ``flight_active`` records it.
 
     A trial whose state becomes non-finite or whose wheel sinks through the
     terrain ends early with ``status='diverged'``.
@@ -174,6 +189,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
     gap_s = float(sol.collision_gap_s)
     clip, coupling, w_prev = scene.clip, scene.drive.coupling_kg_m2, trial.vc_m_s / r  # ω̄(0)
     (w_lo, w_hi), (t_lo, t_hi) = scene.drive.plain_band_rad_s, scene.drive.plain_torque_nm
+    hook, step_p, active = scene.flight, policy_p, False
     while n_tick < max_ticks:
         t = n_tick * tick_s
         (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr) = read_state(
@@ -188,6 +204,9 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         if cfz < r - sink or crz < r - sink or (x0 <= cfx <= x1 and cfz < h + r - sink):
             status, message = "diverged", f"wheel sank through the terrain at t={t:.5f} s"
             break
+        if hook is not None:  # IMU sample and flight-law tick, steps capped to its instants
+            hook.update(n_tick, th, thd, vX, vZ, wf, wr)
+            step_p, active = hook.policy_params(policy_p, n_tick), hook.active
         # --- the controller: decide once at detection, damper lag ---
         if decision is None and x0 - (cfx + r) <= detect_m:
             cav_cmd, tau_cmd = decide(vX, h)
@@ -205,7 +224,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
             last_mass = n_tick
         (new_ticks, front_touch, rear_touch, front_edge, rear_edge, airborne, strike, ok,
          n_fo, n_ro, n_fg, n_rg, n_fe, n_re, q) = step_forces(
-            geo, policy_p, law_p, susp_p, susp.c_long, minv2, *memory, t, gap_s,
+            geo, step_p, law_p, susp_p, susp.c_long, minv2, *memory, t, gap_s,
             events.t2 is not None, X, Z, ct, st, vX, vZ, thd, qfx, qfz, vfx, vfz, wf,
             qrz, vrz, wr, cfx, cfz, vcfx, vcfz, crx, crz, vcrx, vcrz)
         if new_ticks != ticks:
@@ -219,7 +238,8 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         # --- drive torque (one command, the motor line per axle) and suspension; the
         # rotor's true angular momentum, one step late (surrogate.sim.drivetrain) ---
         w_mean = 0.5 * (wf + wr)
-        tau = wheel_torque(t, events.t1 is not None and events.t2 is None, r * w_mean, dt)
+        tau = hook.torque_nm if active else wheel_torque(
+            t, events.t1 is not None and events.t2 is None, r * w_mean, dt)
         if w_lo < wf < w_hi and w_lo < wr < w_hi and t_lo <= tau <= t_hi:
             tau_f = tau_r = tau  # both axles where the line is just the current limits
         else:
@@ -236,7 +256,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         # flags are bools here; the array below makes them 0.0 / 1.0
         append((t, X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr, tau_f, tau_r,
                 n_fo, n_ro, n_fg, n_rg, front_touch, rear_touch, dt,
-                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav))
+                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav, active))
         if done:
             message = events.stop_reason
             break

@@ -16,13 +16,14 @@ __all__ = ["Trial", "Trajectory", "RECORD_FIELDS"]
 #: ``airborne`` is 1 when no wheel touches the terrain; ``strike`` when a chassis
 #: corner is below the terrain surface; ``cav_ns_mm`` the front damping acting;
 #: ``tau_front`` and ``tau_rear`` the torque applied to each front and each rear wheel
-#: (N m, after the motor line at that axle's speed).
+#: (N m, after the motor line at that axle's speed); ``flight_active`` is 1 while the
+#: flight law commands the wheels (:mod:`surrogate.sim.flightloop`).
 RECORD_FIELDS = (
     "t", "x", "z", "theta", "vx", "vz", "theta_dot",
     "qfx", "qfz", "vfx", "vfz", "wf", "qrz", "vrz", "wr",
     "tau_front", "tau_rear", "n_front_obs", "n_rear_obs", "n_front_ground", "n_rear_ground",
     "front_obs", "rear_obs", "dt", "front_edge", "rear_edge", "n_front_edge", "n_rear_edge",
-    "airborne", "strike", "cav_ns_mm",
+    "airborne", "strike", "cav_ns_mm", "flight_active",
 )
 FIELD_INDEX = {name: i for i, name in enumerate(RECORD_FIELDS)}
 
