@@ -222,6 +222,27 @@ def test_total_angular_momentum_is_constant_in_flight(flight):
         assert np.ptp(L[win]) / scale <= 1e-6, start
 
 
+def test_the_package_momentum_is_pybullets(flight):
+    """surrogate.sim.flightmetrics computes the same momentum (with the impulse still
+    owed) and the same rigid pitch inertia from the record alone, without pybullet; and
+    the flight's pitch rate at ground speed stays put through the pulses."""
+    from surrogate.sim.flightmetrics import _about_com, _bodies, _spin_coeffs
+    from surrogate.sim.flightmetrics import angular_momentum, pitch_inertia
+
+    cfg, traj, L, i_pitch = flight
+    n = len(traj["t"])
+    ours = np.array([angular_momentum(traj, i) for i in range(n)])
+    assert np.max(np.abs(ours - (L + _owed(cfg, traj)))) <= 1e-9 * np.max(np.abs(L))
+    assert pitch_inertia(traj, n - 1) == pytest.approx(i_pitch, rel=1e-9)
+    k = _spin_coeffs(cfg)[1]
+    rate = []
+    for i in range(0, n, 50):
+        _, vc = _about_com(*_bodies(traj, i)[:3])
+        rate.append((ours[i] - k * vc[0] / WR) / pitch_inertia(traj, i))
+    assert np.ptp(rate) <= 1e-3 * np.max(np.abs(traj["theta_dot"]))
+    assert np.ptp(traj["theta_dot"]) > 1.0
+
+
 def test_pitch_rate_change_is_the_analytic_momentum_exchange(flight):
     """Δθ̇ = −(Σ I_w Δω + s G I_r Δω̄) / I_pitch(total), with the rates averaged before and
     after each pulse (the suspension rings a little after it)."""
