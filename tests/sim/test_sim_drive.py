@@ -226,8 +226,13 @@ def test_the_package_momentum_is_pybullets(flight):
     """surrogate.sim.flightmetrics computes the same momentum (with the impulse still
     owed) and the same rigid pitch inertia from the record alone, without pybullet; and
     the flight's pitch rate at ground speed stays put through the pulses."""
-    from surrogate.sim.flightmetrics import _about_com, _bodies, _spin_coeffs
-    from surrogate.sim.flightmetrics import angular_momentum, pitch_inertia
+    from surrogate.sim.flightmetrics import (
+        _about_com,
+        _bodies,
+        _spin_coeffs,
+        angular_momentum,
+        pitch_inertia,
+    )
 
     cfg, traj, L, i_pitch = flight
     n = len(traj["t"])
