@@ -8,10 +8,10 @@ RESULT_COLUMNS = (
     "dxw_max_m", "dxw_limit_m", "dxw_exceeds_limit",
     "speed_loss_m_s", "apogee_m", "tau_max_nm", "tau_mean_nm",
     "landing_s", "airborne_s", "landing_pitch_deg", "max_abs_pitch_deg", "lands_on_wheels",
-    "n_steps",
-    "slip_front_max", "slip_rear_max", "grip_saturated_front", "grip_saturated_rear",
     "pitch_rate_flight_rad_s", "pitch_rate_flight_mean_rad_s", "touchdown_accel_peak_m_s2",
     "flight_active_s",
+    "n_steps",
+    "slip_front_max", "slip_rear_max", "grip_saturated_front", "grip_saturated_rear",
 )
 #: Result columns a dataset written before they existed lacks; reading one fills them with NaN.
 OPTIONAL_COLUMNS = ("slip_front_max", "slip_rear_max", "grip_saturated_front",

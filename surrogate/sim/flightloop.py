@@ -23,7 +23,22 @@ from __future__ import annotations
 
 from surrogate.sim.imu import Imu
 
-__all__ = ["FlightHook"]
+__all__ = ["FlightHook", "NoFlight"]
+
+
+class NoFlight:
+    """No flight law: the step policy as it is, the controller's torque, never active."""
+
+    __slots__ = ("wheel_torque",)
+    active = False
+
+    def __init__(self, wheel_torque):
+        self.wheel_torque = wheel_torque
+
+    @staticmethod
+    def update(n_tick, params, *state):
+        """The step policy's parameters, unchanged."""
+        return params
 
 
 class FlightHook:
@@ -40,14 +55,18 @@ class FlightHook:
     trial : Trial
     max_time_s, tick_s, gravity_m_s2 : float
         The run's length, the simulator's tick, gravity.
+    controller_torque : callable
+        The controller's ``wheel_torque(t_s, climbing, rim_speed_m_s, dt_s)``, asked
+        while the law is not active.
     """
 
     __slots__ = ("law", "imu", "ctrl_ticks", "imu_ticks", "next_ctrl", "next_imu", "reading",
-                 "active", "torque_nm")
+                 "active", "torque_nm", "controller_torque")
 
     def __init__(self, law, period_s: float, imu, trial, max_time_s: float, tick_s: float,
-                 gravity_m_s2: float):
+                 gravity_m_s2: float, controller_torque):
         law.reset()
+        self.controller_torque = controller_torque
         self.law = law
         self.imu = Imu(imu, trial, max_time_s, gravity_m_s2)
         self.ctrl_ticks = max(1, int(round(period_s / tick_s)))
@@ -56,8 +75,9 @@ class FlightHook:
         self.reading = None
         self.active, self.torque_nm = False, 0.0
 
-    def update(self, n_tick: int, th, thd, vx, vz, wf, wr) -> None:
-        """At the start of the step at tick ``n_tick``: sample and step the law if due."""
+    def update(self, n_tick: int, params: tuple, th, thd, vx, vz, wf, wr) -> tuple:
+        """At the start of the step at tick ``n_tick``: sample and step the law if due; return
+        the step policy's parameters for this step (:meth:`policy_params`)."""
         if n_tick >= self.next_imu:
             self.reading = self.imu.sample(th, thd, vx, vz, wf, wr)
             self.next_imu = (n_tick // self.imu_ticks + 1) * self.imu_ticks
@@ -65,6 +85,14 @@ class FlightHook:
             active, tau = self.law.step(*self.reading)
             self.active, self.torque_nm = bool(active), float(tau)
             self.next_ctrl = (n_tick // self.ctrl_ticks + 1) * self.ctrl_ticks
+        return self.policy_params(params, n_tick)
+
+    def wheel_torque(self, t_s: float, climbing: bool, rim_speed_m_s: float,
+                     dt_s: float) -> float:
+        """The law's held torque while it is active, else the controller's (not asked then)."""
+        if self.active:
+            return self.torque_nm
+        return self.controller_torque(t_s, climbing, rim_speed_m_s, dt_s)
 
     def policy_params(self, params: tuple, n_tick: int) -> tuple:
         """The step policy's parameters with every step capped to end on the next instant."""

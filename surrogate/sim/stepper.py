@@ -27,7 +27,7 @@ from surrogate.sim.config import GRAVITY_M_S2, SimConfig
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.drivetrain import Drivetrain
 from surrogate.sim.events import CrossingEvents
-from surrogate.sim.flightloop import FlightHook
+from surrogate.sim.flightloop import FlightHook, NoFlight
 from surrogate.sim.forces import REDUCED_MAP, Suspension, reduced_inverse_mass
 from surrogate.sim.kinematics import read_state, wheel_centres
 from surrogate.sim.model import (
@@ -96,9 +96,9 @@ class _Scene:
         law = getattr(controller, "flight_law", None)
         if law is None and cfg.flight.enabled:
             law = FlightLaw(cfg.flight.params(), self.drive.motor)
-        self.flight = None if law is None else FlightHook(
+        self.flight = NoFlight(controller.wheel_torque) if law is None else FlightHook(
             law, law.params.control_period_s, cfg.imu, trial, sol.max_time_s, policy.tick_s,
-            GRAVITY_M_S2)
+            GRAVITY_M_S2, controller.wheel_torque)
         self.geo = (*(float(x) for x in (r, x0, x1, h, half_l, half_h, policy.tick_s,
                                          sol.collision_fine_s, sol.ground_run_up_m,
                                          sol.collision_impact_s)),
@@ -163,8 +163,7 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
 
 def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, controller):
     """Step the scene until the run is over: (records, status, message, decision, unconverged)."""
-    sol, susp, events, policy, body = cfg.solver, scene.susp, scene.events, scene.policy, \
-        scene.body
+    sol, susp, events, policy, body = cfg.solver, scene.susp, scene.events, scene.policy, scene.body
     r, x0, x1, h = scene.geo[:4]
     ax_f, az_f, ax_r, az_r = scene.attach
     tick_s, ticks = policy.tick_s, policy.base
@@ -172,7 +171,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
     cav = cav_cmd = controller.initial_cav_ns_mm
     n_ratio, decision = cfg.vehicle.wheel_to_cylinder_ratio, None
     lag_s, detect_m = controller.damper_time_constant_s, controller.detection_distance_m
-    decide, wheel_torque = controller.decide, controller.wheel_torque
+    decide, wheel_torque, hook = controller.decide, scene.flight.wheel_torque, scene.flight
     all_joints, torque_mode = list(range(N_JOINTS)), p.TORQUE_CONTROL
     get_states, set_forces = p.getJointStates, p.setJointMotorControlArray
     step, set_param, mass_matrix = p.stepSimulation, p.setPhysicsEngineParameter, \
@@ -189,7 +188,6 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
     gap_s = float(sol.collision_gap_s)
     clip, coupling, w_prev = scene.clip, scene.drive.coupling_kg_m2, trial.vc_m_s / r  # ω̄(0)
     (w_lo, w_hi), (t_lo, t_hi) = scene.drive.plain_band_rad_s, scene.drive.plain_torque_nm
-    hook, step_p, active = scene.flight, policy_p, False
     while n_tick < max_ticks:
         t = n_tick * tick_s
         (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr) = read_state(
@@ -204,9 +202,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         if cfz < r - sink or crz < r - sink or (x0 <= cfx <= x1 and cfz < h + r - sink):
             status, message = "diverged", f"wheel sank through the terrain at t={t:.5f} s"
             break
-        if hook is not None:  # IMU sample and flight-law tick, steps capped to its instants
-            hook.update(n_tick, th, thd, vX, vZ, wf, wr)
-            step_p, active = hook.policy_params(policy_p, n_tick), hook.active
+        step_p = hook.update(n_tick, policy_p, th, thd, vX, vZ, wf, wr)  # flight law or NoFlight
         # --- the controller: decide once at detection, damper lag ---
         if decision is None and x0 - (cfx + r) <= detect_m:
             cav_cmd, tau_cmd = decide(vX, h)
@@ -238,8 +234,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         # --- drive torque (one command, the motor line per axle) and suspension; the
         # rotor's true angular momentum, one step late (surrogate.sim.drivetrain) ---
         w_mean = 0.5 * (wf + wr)
-        tau = hook.torque_nm if active else wheel_torque(
-            t, events.t1 is not None and events.t2 is None, r * w_mean, dt)
+        tau = wheel_torque(t, events.t1 is not None and events.t2 is None, r * w_mean, dt)
         if w_lo < wf < w_hi and w_lo < wr < w_hi and t_lo <= tau <= t_hi:
             tau_f = tau_r = tau  # both axles where the line is just the current limits
         else:
@@ -256,7 +251,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         # flags are bools here; the array below makes them 0.0 / 1.0
         append((t, X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr, tau_f, tau_r,
                 n_fo, n_ro, n_fg, n_rg, front_touch, rear_touch, dt,
-                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav, active))
+                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav, hook.active))
         if done:
             message = events.stop_reason
             break
