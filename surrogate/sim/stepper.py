@@ -21,11 +21,13 @@ from itertools import chain
 import numpy as np
 
 from surrogate._pybullet import pybullet as p
+from surrogate.control.flight import FlightLaw
 from surrogate.control.vehicle import OpenLoopController, VehicleController
 from surrogate.sim.config import GRAVITY_M_S2, SimConfig
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.drivetrain import Drivetrain
 from surrogate.sim.events import CrossingEvents
+from surrogate.sim.flightloop import FlightHook, NoFlight
 from surrogate.sim.forces import REDUCED_MAP, Suspension, reduced_inverse_mass
 from surrogate.sim.kinematics import read_state, wheel_centres
 from surrogate.sim.model import (
@@ -91,6 +93,12 @@ class _Scene:
         self.attach = (geom.front_attach_x_m, geom.front_attach_z_m, geom.rear_attach_x_m,
                        geom.rear_attach_z_m)
         half_l, half_h = 0.5 * v.chassis_length_m, 0.5 * v.chassis_height_m
+        law = getattr(controller, "flight_law", None)
+        if law is None and cfg.flight.enabled:
+            law = FlightLaw(cfg.flight.params(), self.drive.motor)
+        self.flight = NoFlight(controller.wheel_torque) if law is None else FlightHook(
+            law, law.params.control_period_s, cfg.imu, trial, sol.max_time_s, policy.tick_s,
+            GRAVITY_M_S2, controller.wheel_torque)
         self.geo = (*(float(x) for x in (r, x0, x1, h, half_l, half_h, policy.tick_s,
                                          sol.collision_fine_s, sol.ground_run_up_m,
                                          sol.collision_impact_s)),
@@ -122,6 +130,13 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
     :mod:`~surrogate.sim.drivetrain` (a chassis pitch torque from the change of
     the mean wheel speed).
 
+    A ``controller.flight_law`` (or, when ``cfg.flight.enabled`` and the controller
+    brings none, a :class:`~surrogate.control.flight.FlightLaw` of ``cfg.flight``)
+    steps at its control rate on the IMU's samples (:mod:`surrogate.sim.imu`); while
+    it is active its held torque replaces ``wheel_torque`` (which is then not
+    called), clipped per axle the same way, and no step crosses one of its instants
+    (:mod:`surrogate.sim.flightloop`). ``flight_active`` records it.
+
     A trial whose state becomes non-finite or whose wheel sinks through the
     terrain ends early with ``status='diverged'``.
     """
@@ -148,8 +163,7 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
 
 def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, controller):
     """Step the scene until the run is over: (records, status, message, decision, unconverged)."""
-    sol, susp, events, policy, body = cfg.solver, scene.susp, scene.events, scene.policy, \
-        scene.body
+    sol, susp, events, policy, body = cfg.solver, scene.susp, scene.events, scene.policy, scene.body
     r, x0, x1, h = scene.geo[:4]
     ax_f, az_f, ax_r, az_r = scene.attach
     tick_s, ticks = policy.tick_s, policy.base
@@ -157,7 +171,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
     cav = cav_cmd = controller.initial_cav_ns_mm
     n_ratio, decision = cfg.vehicle.wheel_to_cylinder_ratio, None
     lag_s, detect_m = controller.damper_time_constant_s, controller.detection_distance_m
-    decide, wheel_torque = controller.decide, controller.wheel_torque
+    decide, wheel_torque, hook = controller.decide, scene.flight.wheel_torque, scene.flight
     all_joints, torque_mode = list(range(N_JOINTS)), p.TORQUE_CONTROL
     get_states, set_forces = p.getJointStates, p.setJointMotorControlArray
     step, set_param, mass_matrix = p.stepSimulation, p.setPhysicsEngineParameter, \
@@ -188,6 +202,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         if cfz < r - sink or crz < r - sink or (x0 <= cfx <= x1 and cfz < h + r - sink):
             status, message = "diverged", f"wheel sank through the terrain at t={t:.5f} s"
             break
+        step_p = hook.update(n_tick, policy_p, th, thd, vX, vZ, wf, wr)  # flight law or NoFlight
         # --- the controller: decide once at detection, damper lag ---
         if decision is None and x0 - (cfx + r) <= detect_m:
             cav_cmd, tau_cmd = decide(vX, h)
@@ -205,7 +220,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
             last_mass = n_tick
         (new_ticks, front_touch, rear_touch, front_edge, rear_edge, airborne, strike, ok,
          n_fo, n_ro, n_fg, n_rg, n_fe, n_re, q) = step_forces(
-            geo, policy_p, law_p, susp_p, susp.c_long, minv2, *memory, t, gap_s,
+            geo, step_p, law_p, susp_p, susp.c_long, minv2, *memory, t, gap_s,
             events.t2 is not None, X, Z, ct, st, vX, vZ, thd, qfx, qfz, vfx, vfz, wf,
             qrz, vrz, wr, cfx, cfz, vcfx, vcfz, crx, crz, vcrx, vcrz)
         if new_ticks != ticks:
@@ -236,7 +251,7 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
         # flags are bools here; the array below makes them 0.0 / 1.0
         append((t, X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr, tau_f, tau_r,
                 n_fo, n_ro, n_fg, n_rg, front_touch, rear_touch, dt,
-                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav))
+                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav, hook.active))
         if done:
             message = events.stop_reason
             break
