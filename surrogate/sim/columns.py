@@ -9,7 +9,7 @@ RESULT_COLUMNS = (
     "speed_loss_m_s", "apogee_m", "tau_max_nm", "tau_mean_nm",
     "landing_s", "airborne_s", "landing_pitch_deg", "max_abs_pitch_deg", "lands_on_wheels",
     "pitch_rate_flight_rad_s", "pitch_rate_flight_mean_rad_s", "touchdown_accel_peak_m_s2",
-    "flight_active_s",
+    "flight_active_s", "pitch_rate_ballistic_rad_s",
     "n_steps",
     "slip_front_max", "slip_rear_max", "grip_saturated_front", "grip_saturated_rear",
 )
@@ -17,6 +17,6 @@ RESULT_COLUMNS = (
 OPTIONAL_COLUMNS = ("slip_front_max", "slip_rear_max", "grip_saturated_front",
                     "grip_saturated_rear", "pitch_rate_flight_rad_s",
                     "pitch_rate_flight_mean_rad_s", "touchdown_accel_peak_m_s2",
-                    "flight_active_s")
+                    "flight_active_s", "pitch_rate_ballistic_rad_s")
 DATASET_COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
 STATUSES = ("ok", "did-not-cross", "diverged", "failed")

@@ -48,6 +48,9 @@ Definitions (paper section 2.1, Figures 5-8, made precise; see
 - ``pitch_rate_flight_rad_s``, ``pitch_rate_flight_mean_rad_s``,
   ``touchdown_accel_peak_m_s2``, ``flight_active_s``: the ballistic phase
   (:mod:`surrogate.sim.flightmetrics`), from the flight's take-off and landing.
+- ``pitch_rate_ballistic_rad_s``: the paper's δ̇ as the optimiser minimises it:
+  ``pitch_rate_flight_rad_s`` where the vehicle flies (the rotation it keeps
+  through the flight, whatever the reading at t2), else ``pitch_rate_t2_rad_s``.
 """
 
 from __future__ import annotations
@@ -242,6 +245,10 @@ def compute_metrics(traj) -> dict:
             row["landing_s"] = float(t[i2])
             row["airborne_s"] = 0.0
             row["landing_pitch_deg"] = _wrapped_pitch_deg(traj["theta"][i2])
+    # the paper's δ̇ as the optimiser reads it: the rotation kept through the flight
+    # where the vehicle flies, else the reading at t2
+    fl = row.get("pitch_rate_flight_rad_s", NAN)
+    row["pitch_rate_ballistic_rad_s"] = fl if math.isfinite(fl) else row["pitch_rate_t2_rad_s"]
     row["lands_on_wheels"] = bool(
         row["crossed"] and not row["tipped_over"] and math.isfinite(row["landing_s"])
         and not np.any(traj["strike"] > 0.5))
