@@ -49,12 +49,19 @@ from surrogate.verify.frames import (
     level_frame,
     mean_ci,
 )
+from surrogate.verify.landing import landing_checks, landing_summary
+from surrogate.verify.landing_sweep import landing_levels, landing_sweep_rows
 from surrogate.verify.options import VerifyOptions
 from surrogate.verify.points import verify_points
 from surrogate.verify.prediction import error_by_band, metric_name, predict, prediction_errors
 from surrogate.verify.report import VerifyReport
 from surrogate.verify.scoring import Scorer
-from surrogate.verify.trials import controller_specs, simulate_in_process, simulate_with_runner
+from surrogate.verify.trials import (
+    controller_specs,
+    flight_sha256,
+    simulate_in_process,
+    simulate_with_runner,
+)
 
 __all__ = ["verify_table", "NO_COMPILER"]
 
@@ -122,19 +129,20 @@ def verify_table(table, options: VerifyOptions | None = None, *, fits=None, sim_
     z = np.random.default_rng([seed, 1]).standard_normal((n, 2))
     m_sweep = min(int(opts.sweep_points), n) if len(levels) > 1 else 0
     lookup_kind, notes = _lookup_kind(table, opts.sil)
+    law = _law(table, lookup_kind, opts.law_arm)
     cav_max = _cav_max(table)
+    run = _Run(simulate, table, sim_config, work_dir, table_path, jobs, scheduler, store,
+               progress, retry_failed)
     tmp = None
     try:
-        if work_dir is None and simulate is None:
+        if run.work_dir is None and simulate is None:
             tmp = tempfile.TemporaryDirectory(prefix="surrogate-verify-")
-            work_dir = tmp.name
-        table_path, table_sha = _table_file(table, table_path, work_dir, simulate)
-        trials, index = _trials(vc, ho, z, levels, m_sweep, table_sha, lookup_kind, cav_max)
-        if simulate is not None:
-            rows = simulate_in_process(simulate, trials, table, sim_config)
-        else:
-            rows = simulate_with_runner(trials, sim_config, work_dir, table_path, jobs,
-                                        scheduler, store, progress, retry_failed)
+            run.work_dir = tmp.name
+        run.table_path, table_sha = _table_file(table, table_path, run.work_dir, simulate)
+        trials, index = _trials(vc, ho, z, levels, m_sweep, table_sha, lookup_kind, cav_max,
+                                law)
+        rows = run(trials, sim_config)
+        land_sweep = _landing_sweep(opts, law, trials, rows, sim_config, run, notes)
     finally:
         if tmp is not None:
             tmp.cleanup()
@@ -142,14 +150,93 @@ def verify_table(table, options: VerifyOptions | None = None, *, fits=None, sim_
     per_level = {}
     for (li, _k), row in zip(index, rows[:n_ctrl], strict=True):
         per_level.setdefault(li, []).append(row)
+    base_rows = rows[n_ctrl:n_ctrl + n]
+    law_rows = rows[n_ctrl + n:] if law["arm"] else None
     scorer = Scorer(table)
-    df = level_frame(vc, ho, per_level[0], rows[n_ctrl:], scorer)
+    df = level_frame(vc, ho, per_level[0], base_rows, scorer, law_rows=law_rows,
+                     landing=bool(law["kind"]))
     summary, sweep_rows = _summary(df, fits, table, opts, levels, m_sweep, per_level,
-                                   rows[n_ctrl:], scorer, lookup_kind, cav_max, r)
+                                   base_rows, scorer, lookup_kind, cav_max, r)
+    if law["kind"]:
+        summary["landing"] = _landing(df, table, seed, law, summary, land_sweep)
     for k in range(len(df)):
         log.debug("point %d/%d: vc %.3g m/s, hO %.4g m, status %s / %s", k + 1, n, vc[k], ho[k],
                   df["status"].iloc[k], df["status_baseline"].iloc[k])
     return VerifyReport(df, summary, pd.DataFrame(sweep_rows), notes)
+
+
+class _Run:
+    """Simulates trials with a configuration: the stand-in in this process, or the runner
+    (a configuration other than the main one in its own folder of the work folder)."""
+
+    def __init__(self, simulate, table, sim_config, work_dir, table_path, jobs, scheduler,
+                 store, progress, retry_failed):
+        self.simulate, self.table, self.main_config = simulate, table, sim_config
+        self.work_dir, self.table_path = work_dir, table_path
+        self.runner = dict(jobs=jobs, scheduler=scheduler, store=store, progress=progress,
+                           retry_failed=retry_failed)
+
+    def __call__(self, trials, config, name=None) -> list[dict]:
+        if self.simulate is not None:
+            return _in_process(self.simulate, trials, self.table, config)
+        work = self.work_dir if name is None else Path(self.work_dir) / name
+        r = self.runner
+        return simulate_with_runner(trials, config, work, self.table_path, r["jobs"],
+                                    r["scheduler"], r["store"], r["progress"], r["retry_failed"])
+
+
+def _in_process(simulate, trials, table, config) -> list[dict]:
+    """Rows of ``trials`` from the stand-in ``simulate``; a trial that runs the flight law
+    passes it on as the trial's ``flight`` (``"python"`` or ``"c"``)."""
+    groups: dict = {}
+    for i, t in enumerate(trials):
+        groups.setdefault((t.get("controller") or {}).get("flight", ""), []).append(i)
+    rows: list = [None] * len(trials)
+    for flight, idx in groups.items():
+        sim = simulate
+        if flight:
+            def sim(trial, cfg, _f=flight):
+                return simulate({**trial, "flight": _f}, cfg)
+        for i, row in zip(idx, simulate_in_process(sim, [trials[i] for i in idx], table,
+                                                    config), strict=True):
+            rows[i] = row
+    return rows
+
+
+def _law(table, lookup_kind: str, law_arm: bool) -> dict:
+    """The flight law the trials run: ``kind`` (``""`` without one, else ``"c"`` with the C
+    lookup, else ``"python"``), its ``digest`` and whether the law ``arm`` runs."""
+    digest = flight_sha256(table)
+    if not digest:
+        return {"kind": "", "digest": "", "arm": False}
+    return {"kind": "c" if lookup_kind == "c" else "python", "digest": digest,
+            "arm": bool(law_arm)}
+
+
+def _landing_sweep(opts, law, trials, rows, sim_config, run, notes) -> list[dict]:
+    """The landing sweep's rows (none without a flight law or swept points)."""
+    m = min(int(opts.landing_sweep_points), int(opts.points))
+    if not law["kind"] or m == 0:
+        return []
+    levels, level_notes = landing_levels(opts, sim_config)
+    notes += level_notes
+    return landing_sweep_rows(trials[:m], levels, rows[:m], opts.seed, run)
+
+
+def _landing(df, table, seed, law, summary, sweep) -> dict:
+    """The landing verdict: per-arm statistics, the fallback fraction, the checks, the sweep."""
+    arms = ("table", "baseline") + (("law",) if law["arm"] else ())
+    out = landing_summary(df, table, seed, arms)
+    out["checks"] = landing_checks(out, summary["no_worse"])
+    out["pass"] = all(c["pass"] for c in out["checks"])
+    out["flight_law"] = {"c": "exported C (shared library, ctypes), every control period",
+                         "python": "Python twin, every control period"}[law["kind"]]
+    out["sweep"] = sweep
+    if law["arm"]:
+        for name, col in (("crossed", "crossed"), ("travel_overrun", "dxw_exceeds_limit"),
+                          ("tipped_over", "tipped_over")):
+            summary["rates"][name]["law"] = fraction(df[f"{col}_law"])
+    return out
 
 
 def _lookup_kind(table, sil: bool) -> tuple[str, list]:
@@ -183,25 +270,33 @@ def _table_file(table, table_path, work_dir, simulate):
     return table_path, table_sha or "in-memory"
 
 
-def _trials(vc, ho, z, levels, m_sweep, table_sha, lookup_kind, cav_max):
-    """The controlled trials of every level, then the baseline's; (level, point) of each
-    controlled trial."""
+def _trials(vc, ho, z, levels, m_sweep, table_sha, lookup_kind, cav_max, law):
+    """The controlled trials of every level, then the baseline's, then (with the law arm)
+    the law's; (level, point) of each controlled trial."""
     trials, index = [], []
     for li, lv in enumerate(levels):
         m = len(vc) if li == 0 else m_sweep
-        for k, spec in enumerate(controller_specs(table_sha, lookup_kind, cav_max, lv, z[:m])):
+        for k, spec in enumerate(controller_specs(table_sha, lookup_kind, cav_max, lv, z[:m],
+                                                  law["kind"], law["digest"])):
             trials.append({"ho_m": float(ho[k]), "vc_m_s": float(vc[k]),
                            "cav_ns_mm": cav_max, "tau_nm": None, "controller": spec})
             index.append((li, k))
     # the baseline through the same loop: detection, lag, maximum damping, hold-speed
     loop = levels[0]
-    base_spec = ControllerSpec(
+    arms = [ControllerSpec(
         table_sha256="baseline", lookup="baseline",
         detection_distance_m=float(loop.detection_distance_m),
         damper_time_constant_s=float(loop.damper_time_constant_s),
-        initial_cav_ns_mm=cav_max).to_dict()
-    trials += [{"ho_m": float(ho[k]), "vc_m_s": float(vc[k]), "cav_ns_mm": cav_max,
-                "tau_nm": None, "controller": base_spec} for k in range(len(vc))]
+        initial_cav_ns_mm=cav_max).to_dict()]
+    if law["arm"]:  # the baseline's decisions with the table's law
+        arms.append(ControllerSpec(
+            table_sha256=table_sha, lookup="baseline", flight=law["kind"],
+            flight_sha256=law["digest"], detection_distance_m=float(loop.detection_distance_m),
+            damper_time_constant_s=float(loop.damper_time_constant_s),
+            initial_cav_ns_mm=cav_max).to_dict())
+    for spec in arms:
+        trials += [{"ho_m": float(ho[k]), "vc_m_s": float(vc[k]), "cav_ns_mm": cav_max,
+                    "tau_nm": None, "controller": spec} for k in range(len(vc))]
     return trials, index
 
 

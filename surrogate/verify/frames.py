@@ -10,12 +10,22 @@ import pandas as pd
 from surrogate.verify.intervals import bootstrap_mean_interval, wilson_interval
 from surrogate.verify.scoring import objectives
 
-__all__ = ["METRICS", "LANDING", "EXTRA_METRICS", "TIE_TOLERANCE", "IMPROVEMENTS",
-           "level_frame", "fraction", "mean_ci"]
+__all__ = ["METRICS", "LANDING", "EXTRA_METRICS", "LANDING_COLUMNS", "ARM_SUFFIXES",
+           "TIE_TOLERANCE", "IMPROVEMENTS", "level_frame", "fraction", "mean_ci"]
 
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m")
 LANDING = "landing_pitch_deg"
 EXTRA_METRICS = (LANDING, "max_abs_pitch_deg", "airborne_s", "speed_loss_m_s")
+#: The flight's columns of a table with a flight law, for every arm (NaN where the rows
+#: lack them): the rotation kept through the flight, the chassis' mean pitch rate over it,
+#: the ballistic pitch rate, the peak vertical acceleration within 50 ms of the landing
+#: and the time the law acted.
+LANDING_COLUMNS = ("pitch_rate_flight_rad_s", "pitch_rate_flight_mean_rad_s",
+                   "pitch_rate_ballistic_rad_s", "touchdown_accel_peak_m_s2", "flight_active_s")
+#: Column suffix of each arm: the table (its decisions and its law), the baseline, the
+#: law (the baseline's decisions and the table's law).
+ARM_SUFFIXES = {"table": "", "baseline": "_baseline", "law": "_law"}
+_FLAGS = ("crossed", "dxw_exceeds_limit", "tipped_over")
 #: Scores closer than this (in units of the cell's normalised objective range) are a tie:
 #: 0.1 % of the range, ten times below the simulator's own accuracy (1 % RMS against a
 #: ten times finer step). A table whose decision is the baseline's, looked up in float32
@@ -66,8 +76,24 @@ def _flag(row, key):
     return bool(v) if v is not None and not (isinstance(v, float) and math.isnan(v)) else False
 
 
-def level_frame(vc, ho, t_rows, b_rows, scorer) -> pd.DataFrame:
-    """Per-point table: closed loop (``t_rows``) against the baseline (``b_rows``), scored."""
+def _arm_columns(row: dict, r: dict, suffix: str) -> None:
+    """The flight columns of one arm's dataset row ``r`` into ``row``."""
+    row[f"status{suffix}"] = r.get("status")
+    row[f"lands_on_wheels{suffix}"] = _flag(r, "lands_on_wheels")
+    for f in _FLAGS:
+        row[f"{f}{suffix}"] = _flag(r, f)
+    for m in METRICS + EXTRA_METRICS + LANDING_COLUMNS:
+        row[f"{m}{suffix}"] = _row_value(r, m)
+
+
+def level_frame(vc, ho, t_rows, b_rows, scorer, law_rows=None,
+                landing: bool = False) -> pd.DataFrame:
+    """Per-point table: closed loop (``t_rows``) against the baseline (``b_rows``), scored.
+
+    With ``landing`` (a table with a flight law) every arm gets the flight's columns
+    (:data:`LANDING_COLUMNS`, ``lands_on_wheels``); ``law_rows``, the law arm's rows,
+    add the law arm's columns (suffix ``_law``).
+    """
     rows = []
     for k in range(len(vc)):
         t, b = t_rows[k], b_rows[k]
@@ -84,6 +110,14 @@ def level_frame(vc, ho, t_rows, b_rows, scorer) -> pd.DataFrame:
         for m in METRICS + EXTRA_METRICS:
             row[m] = _row_value(t, m)
             row[f"{m}_baseline"] = _row_value(b, m)
+        if landing:
+            row["lands_on_wheels"] = _flag(t, "lands_on_wheels")
+            row["lands_on_wheels_baseline"] = _flag(b, "lands_on_wheels")
+            for m in LANDING_COLUMNS:
+                row[m] = _row_value(t, m)
+                row[f"{m}_baseline"] = _row_value(b, m)
+        if law_rows is not None:
+            _arm_columns(row, law_rows[k], ARM_SUFFIXES["law"])
         rows.append(row)
     df = pd.DataFrame(rows)
     for k, fn in IMPROVEMENTS.items():

@@ -54,6 +54,24 @@ sigma_vc_m_s=0.0)
                                                  "sigma of vc (m/s).", range=(0.0, 10.0))
     sweep_lag_s: tuple[float, ...] = spec((0.03, 0.1), doc="Damper lags of the sweep (s).",
                                           range=(0.0, 10.0))
+    law_arm: bool = spec(True, doc="With a table that carries a flight law, also run the "
+                         "baseline's decisions with the law (the law arm: what the law alone "
+                         "does).")
+    landing_sweep_points: int = spec(0, doc="Points (the first of the points) repeated with the "
+                                     "table and its law at every level of the landing sweep: "
+                                     "another drive and other IMU settings (0: no sweep).",
+                                     range=(0, 10000))
+    landing_sweep_no_load_factors: tuple[float, ...] = spec(
+        (0.8, 1.2), doc="Landing sweep: factors of the drive's no-load speed (the law keeps "
+        "the motor line it was exported with).", range=(0.05, 20.0))
+    landing_sweep_rotor_inertia_factors: tuple[float, ...] = spec(
+        (0.0, 4.0), doc="Landing sweep: factors of the motor's rotor inertia.",
+        range=(0.0, 100.0))
+    landing_sweep_pitch_rate_noise_rad_s: tuple[float, ...] = spec(
+        (0.05, 0.2), doc="Landing sweep: standard deviations of the IMU's pitch-rate noise "
+        "(rad/s).", range=(0.0, 100.0))
+    landing_sweep_latency_s: tuple[float, ...] = spec(
+        (0.002, 0.005), doc="Landing sweep: latencies of the IMU (s).", range=(0.0, 1.0))
 
     def __post_init__(self):
         check_fields(self)

@@ -1,4 +1,9 @@
-"""The verification's report: per-point results, the summary, the sweep, as text."""
+"""The verification's report: per-point results, the summary, the sweep, as text.
+
+With a table that carries a flight law, ``summary["landing"]`` holds the landing
+verdict (:mod:`surrogate.verify.landing`): the checks, each arm's statistics and
+the landing sweep; :meth:`VerifyReport.text` prints it first.
+"""
 
 from __future__ import annotations
 
@@ -18,6 +23,12 @@ class VerifyReport:
     summary: dict
     sweep: pd.DataFrame = field(default_factory=pd.DataFrame)
     notes: list = field(default_factory=list)
+
+    @property
+    def landing_pass(self) -> bool | None:
+        """Whether every landing check passed (None: the table has no flight law)."""
+        land = self.summary.get("landing")
+        return None if land is None else bool(land["pass"])
 
     @property
     def no_worse_fraction(self) -> float:
@@ -47,11 +58,19 @@ class VerifyReport:
             lines.append(f"  {k:26s} improvement mean {d['mean']:+.4g} [{d['lo']:+.4g}, "
                          f"{d['hi']:+.4g}], median {d['median']:+.4g}, improved at "
                          f"{100 * d['fraction_improved']:.0f}%")
+        if "landing" in s:
+            from surrogate.verify.landing import landing_lines
+
+            lines.append(f"  flight law: {s['landing']['flight_law']}")
+            lines += landing_lines(s["landing"])
         for k, d in s["rates"].items():
             t, b = d["table"], d["baseline"]
+            law = "" if "law" not in d else (
+                f", law {100 * d['law']['fraction']:.1f}% [{100 * d['law']['lo']:.1f}, "
+                f"{100 * d['law']['hi']:.1f}]")
             lines.append(f"  {k:26s} table {100 * t['fraction']:.1f}% [{100 * t['lo']:.1f}, "
                          f"{100 * t['hi']:.1f}], baseline {100 * b['fraction']:.1f}% "
-                         f"[{100 * b['lo']:.1f}, {100 * b['hi']:.1f}]")
+                         f"[{100 * b['lo']:.1f}, {100 * b['hi']:.1f}]{law}")
         for k, d in s["prediction_error"].items():
             lines.append(f"  prediction error {k:22s} mean {d['mean']:+.4g} [{d['lo']:+.4g}, "
                          f"{d['hi']:+.4g}], mean abs {d['mean_abs']:.4g}, rel. mean abs "
