@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from surrogate._atomic import write_text
-from surrogate.report import _fits, _sections
+from surrogate.report import _fits, _landing, _sections
 from surrogate.report._markup import CSS, csv_table, flatten, fmt, table
 
 
@@ -37,11 +37,13 @@ def _fit_parts(ctx) -> list[str]:
 
 def _verify_parts(ctx) -> list[str]:
     summary = ctx.path("verify", "verify.summary.json")
-    text = ""
+    text, landing = "", []
     if summary.is_file():
-        flat = flatten(json.loads(summary.read_text()))
+        data = json.loads(summary.read_text())
+        landing = _landing.landing_parts(ctx, data)
+        flat = flatten({k: v for k, v in data.items() if k != "landing"})
         text = table(["summary", "value"], [[html.escape(k), fmt(v)] for k, v in flat])
-    return ["<h2>Closed-loop verification</h2>",
+    return ["<h2>Closed-loop verification</h2>", *landing,
             "<p>Each point is simulated in closed loop with the table (c_AV at its "
             "maximum until the obstacle is detected, then the table's c_AV and torque "
             "policy from the measured hO and vc, the damper following with a "

@@ -159,6 +159,7 @@ def verify_table(table, options: VerifyOptions | None = None, *, fits=None, sim_
                                    base_rows, scorer, lookup_kind, cav_max, r)
     if law["kind"]:
         summary["landing"] = _landing(df, table, seed, law, summary, land_sweep)
+        summary["landing"]["cav_max_ns_mm"] = cav_max
     for k in range(len(df)):
         log.debug("point %d/%d: vc %.3g m/s, hO %.4g m, status %s / %s", k + 1, n, vc[k], ho[k],
                   df["status"].iloc[k], df["status_baseline"].iloc[k])
@@ -213,14 +214,15 @@ def _law(table, lookup_kind: str, law_arm: bool) -> dict:
             "arm": bool(law_arm)}
 
 
-def _landing_sweep(opts, law, trials, rows, sim_config, run, notes) -> list[dict]:
-    """The landing sweep's rows (none without a flight law or swept points)."""
+def _landing_sweep(opts, law, trials, rows, sim_config, run, notes) -> dict:
+    """The landing sweep's rows and notes (none without a flight law or swept points)."""
     m = min(int(opts.landing_sweep_points), int(opts.points))
     if not law["kind"] or m == 0:
-        return []
+        return {"rows": [], "notes": []}
     levels, level_notes = landing_levels(opts, sim_config)
     notes += level_notes
-    return landing_sweep_rows(trials[:m], levels, rows[:m], opts.seed, run)
+    return {"rows": landing_sweep_rows(trials[:m], levels, rows[:m], opts.seed, run),
+            "notes": level_notes}
 
 
 def _landing(df, table, seed, law, summary, sweep) -> dict:
@@ -231,7 +233,7 @@ def _landing(df, table, seed, law, summary, sweep) -> dict:
     out["pass"] = all(c["pass"] for c in out["checks"])
     out["flight_law"] = {"c": "exported C (shared library, ctypes), every control period",
                          "python": "Python twin, every control period"}[law["kind"]]
-    out["sweep"] = sweep
+    out["sweep"], out["sweep_notes"] = sweep["rows"], sweep["notes"]
     if law["arm"]:
         for name, col in (("crossed", "crossed"), ("travel_overrun", "dxw_exceeds_limit"),
                           ("tipped_over", "tipped_over")):
