@@ -7,9 +7,15 @@
 - ``surrogate.verify.sil``: the exported C built and called through ctypes
   (software in the loop), in the user's private build cache
   (``surrogate.verify.sil_cache``);
+- ``surrogate.verify.landing``: the landing verdict of a table with a flight law
+  (three arms: the table and its law, the baseline, the baseline's decisions and the
+  law), its checks and the tip-over map; ``surrogate.verify.landing_sweep``: the
+  landing on another drive and behind other IMU settings;
+  ``surrogate.verify.traces``: pitch against time of a few points, simulated again;
 - ``surrogate.verify.scoring``: the table's scalarised objective;
 - ``surrogate.verify.intervals``: Wilson and bootstrap intervals;
-- ``surrogate.verify.plots``: the figure of the sweep.
+- ``surrogate.verify.plots``: the figures of the sweep, the tip-over maps, pitch
+  against time and the landing sweep.
 
 The controller itself (lookup, anticipatory decision, speed loop) is
 ``surrogate.control``.
@@ -23,8 +29,17 @@ _LAZY = {
     "ControlledDesign": "design",
     "TIE_TOLERANCE": "frames",
     "bootstrap_mean_interval": "intervals",
+    "bootstrap_median_interval": "intervals",
+    "landing_summary": "landing",
+    "landing_checks": "landing",
+    "fallback_fraction": "landing",
+    "tipover_map": "landing",
+    "pitch_traces": "traces",
     "wilson_interval": "intervals",
     "sweep_figure": "plots",
+    "tipover_maps": "plots",
+    "pitch_time_figure": "plots",
+    "landing_sweep_figure": "plots",
     "DOE_HO_PCT_WR": "points",
     "DOE_VC_M_S": "points",
     "verify_points": "points",

@@ -25,6 +25,14 @@ closed-loop prediction error of every surrogate (in all and between each pair
 of fitted heights; the landing pitch's over the points that landed on their
 wheels, the trials its surfaces are fitted on). An optional sweep repeats a
 subset of the points at other noise levels and damper lags.
+
+A table that carries a flight law (``meta["flight"]``) runs it in the table's
+closed loop from take-off to touchdown (the exported C every control period with
+``sil`` and a compiler, else its Python twin), and a third arm runs the
+baseline's decisions with the law (``law_arm``); the summary's ``landing``
+entry then holds the landing verdict (:mod:`surrogate.verify.landing`) and,
+with ``landing_sweep_points``, the landing sweep
+(:mod:`surrogate.verify.landing_sweep`).
 """
 
 from __future__ import annotations
@@ -76,7 +84,8 @@ def verify_table(table, options: VerifyOptions | None = None, *, fits=None, sim_
                  simulate=None, table_path=None, jobs: int | None = None,
                  scheduler: str | None = None, store=None, work_dir=None,
                  progress: bool | None = None, retry_failed: bool = False) -> VerifyReport:
-    """Simulate seeded points in closed loop with the table and with the baseline.
+    """Simulate seeded points in closed loop with the table and with the baseline (and,
+    with a flight law, the baseline's decisions with the law).
 
     Parameters
     ----------
@@ -92,8 +101,9 @@ def verify_table(table, options: VerifyOptions | None = None, *, fits=None, sim_
         Simulator configuration.
     simulate : callable, optional
         ``simulate(trial, config) -> dict``: a stand-in simulator run in this
-        process, the decision taken from the true speed (default: the bundled
-        simulator in closed loop, through the DoE runner).
+        process, the decision taken from the true speed; a trial that runs the
+        flight law has ``trial["flight"]`` (``"python"`` or ``"c"``) (default: the
+        bundled simulator in closed loop, through the DoE runner).
     table_path : path, optional
         The table's CSV, read by the worker processes (default: a copy in
         ``work_dir``).

@@ -195,7 +195,7 @@ def tipover_map(df, suffix: str = "", bins: int = 4, vc_edges=None, ho_edges=Non
     >>> df = pd.DataFrame({"vc_m_s": [1.0, 2.0, 9.0, 10.0], "ho_m": [0.01, 0.02, 0.05, 0.06],
     ...                    "tipped_over": [False, False, True, False]})
     >>> m = tipover_map(df, bins=2)
-    >>> m["n"].tolist(), m["rate"][1, 1]
+    >>> m["n"].tolist(), float(m["rate"][1, 1])
     ([[2, 0], [0, 2]], 0.5)
     """
     vc, ho = df["vc_m_s"].to_numpy(float), df["ho_m"].to_numpy(float)
