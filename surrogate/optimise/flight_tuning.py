@@ -7,8 +7,9 @@ engine (parallel, stored, resumable), and picks the setting with, in this order,
 the fewest tip-overs, the most landings on the wheels and the smallest mean
 |landing pitch| over the landings on the wheels. The search is coordinate-wise
 over the law's grid (:class:`FlightTuningGrid`): each parameter in turn takes
-the value that scores best with the others at their current values; the run
-without the law is scored beside them as the reference. The score of every
+the value that scores best with the others at their current values (a tie
+keeps the current value, else the first of the tied); the run without the law
+is scored beside them as the reference. The score of every
 candidate is kept, per speed too: a per-speed best that beats the global
 setting at its speed shows where a per-cell setting would pay.
 """
@@ -31,8 +32,8 @@ __all__ = ["FlightTuningGrid", "FlightTuning", "tune_flight_law", "score_rows"]
 class FlightTuningGrid:
     """The crossings the law is tuned on and the values each parameter may take."""
 
-    ho_wr: tuple[float, ...] = (0.25, 0.5, 0.9)
-    vc_m_s: tuple[float, ...] = (9.0, 12.0, 15.0)
+    ho_wr: tuple[float, ...] = (0.25, 0.5, 0.8)
+    vc_m_s: tuple[float, ...] = (6.0, 9.0, 12.0)
     cav_ns_mm: float = 1.6
     search: tuple[tuple[str, tuple[float, ...]], ...] = (
         ("recover_after_s", (0.1, 0.2, 0.35, 2.0)),
@@ -145,7 +146,8 @@ def tune_flight_law(sim_config, grid: FlightTuningGrid | None = None, *, work, j
     seen: dict = {}
     for name, values in grid.search:
         best = None
-        for value in values:
+        start = current[name]
+        for value in sorted(values, key=lambda x: x != start):  # the current value first
             trial = {**current, name: float(value)}
             key = tuple(sorted(trial.items()))
             if key not in seen:

@@ -29,10 +29,10 @@ class FlightOptions(ConfigMapping):
                                     "trial of the study but the baseline's.")
     tune: bool = spec(True, doc="Choose the law's parameters on simulated crossings first "
                                 "(else the [simulator.flight] values).")
-    ho_wr: tuple[float, ...] = spec((0.25, 0.5, 0.9), doc="Obstacle heights of the tuning "
+    ho_wr: tuple[float, ...] = spec((0.25, 0.5, 0.8), doc="Obstacle heights of the tuning "
                                     "crossings (fraction of the wheel radius).",
                                     range=(0.01, 2.0))
-    vc_m_s: tuple[float, ...] = spec((9.0, 12.0, 15.0), doc="Speeds of the tuning crossings "
+    vc_m_s: tuple[float, ...] = spec((6.0, 9.0, 12.0), doc="Speeds of the tuning crossings "
                                      "(m/s): where the vehicle flies.", range=(0.1, 30.0))
     cav_ns_mm: float = spec(1.6, doc="c_AV of the tuning crossings (Ns/mm).",
                             range=(0.001, 100.0))

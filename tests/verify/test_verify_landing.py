@@ -132,8 +132,9 @@ def test_landing_sweep_changes_the_drive(with_law):
                          landing_sweep_rotor_inertia_factors=(0.0,))
     rep = verify_table(with_law, opts, simulate=flying)
     rows = rep.summary["landing"]["sweep"]
-    assert [r["kind"] for r in rows] == ["nominal", "no_load_speed", "no_load_speed",
-                                        "rotor_inertia"]
+    kinds = [r["kind"] for r in rows]
+    assert kinds[:4] == ["nominal", "no_load_speed", "no_load_speed", "rotor_inertia"]
+    assert set(kinds[4:]) <= {"pitch_rate_noise", "latency"}
     vc = rep.points["vc_m_s"].to_numpy()[:30]
     assert all(r["n"] == 30 for r in rows)
     assert rows[0]["tipped_over"]["fraction"] == pytest.approx((vc > 14.0).mean())
