@@ -4,7 +4,7 @@
 (``ho_wr`` x ``vc_m_s`` at one c_AV, hold-speed) with every candidate setting of
 the law (:class:`~surrogate.control.flight.FlightLawParams`) through the DoE
 engine (parallel, stored, resumable), and picks the setting with, in this order,
-the fewest tip-overs, the most landings on the wheels and the smallest mean
+the most crossings, the fewest tip-overs, the most landings on the wheels and the smallest mean
 |landing pitch| over the landings on the wheels. The search is coordinate-wise
 over the law's grid (:class:`FlightTuningGrid`): each parameter in turn takes
 the value that scores best with the others at their current values (a tie
@@ -73,19 +73,22 @@ def score_rows(rows) -> dict:
     --------
     >>> score_rows([{"tipped_over": True, "lands_on_wheels": False, "landing_pitch_deg": 150.0},
     ...             {"tipped_over": False, "lands_on_wheels": True, "landing_pitch_deg": -4.0}])
-    {'trials': 2, 'tipped_over': 1, 'lands_on_wheels': 1, 'mean_abs_landing_pitch_deg': 4.0}
+    {'trials': 2, 'crossed': 2, 'tipped_over': 1, 'lands_on_wheels': 1, \
+'mean_abs_landing_pitch_deg': 4.0}
     """
     tipped = sum(bool(r["tipped_over"]) for r in rows)
+    crossed = sum(bool(r.get("crossed", True)) for r in rows)
     wheels = [r for r in rows if bool(r["lands_on_wheels"])]
     pitch = [abs(float(r["landing_pitch_deg"])) for r in wheels
              if math.isfinite(float(r["landing_pitch_deg"]))]
-    return {"trials": len(rows), "tipped_over": int(tipped), "lands_on_wheels": len(wheels),
+    return {"trials": len(rows), "crossed": int(crossed), "tipped_over": int(tipped),
+            "lands_on_wheels": len(wheels),
             "mean_abs_landing_pitch_deg": round(float(np.mean(pitch)), 6) if pitch else math.nan}
 
 
 def _rank(score: dict) -> tuple:
     pitch = score["mean_abs_landing_pitch_deg"]
-    return (score["tipped_over"], -score["lands_on_wheels"],
+    return (-score["crossed"], score["tipped_over"], -score["lands_on_wheels"],
             pitch if math.isfinite(pitch) else math.inf)
 
 

@@ -116,6 +116,9 @@ def level_frame(vc, ho, t_rows, b_rows, scorer, law_rows=None,
             for m in LANDING_COLUMNS:
                 row[m] = _row_value(t, m)
                 row[f"{m}_baseline"] = _row_value(b, m)
+        pitch = getattr(scorer, "pitch", "pitch_rate_t2_rad_s")
+        if pitch not in row:
+            row[pitch], row[f"{pitch}_baseline"] = _row_value(t, pitch), _row_value(b, pitch)
         if law_rows is not None:
             _arm_columns(row, law_rows[k], ARM_SUFFIXES["law"])
         rows.append(row)
@@ -123,10 +126,11 @@ def level_frame(vc, ho, t_rows, b_rows, scorer, law_rows=None,
     for k, fn in IMPROVEMENTS.items():
         src = _IMPROVEMENT_SOURCE.get(k, k)
         df[f"improvement_{k}"] = fn(df[src].to_numpy(float), df[f"{src}_baseline"].to_numpy(float))
+    pitch = getattr(scorer, "pitch", "pitch_rate_t2_rad_s")
     st = scorer.score(df["vc_m_s"], df["ho_m"], objectives(df["delta_ec_j"],
-                      df["pitch_rate_t2_rad_s"], df["cdwo_s"]))
+                      df[pitch], df["cdwo_s"]))
     sb = scorer.score(df["vc_m_s"], df["ho_m"], objectives(df["delta_ec_j_baseline"],
-                      df["pitch_rate_t2_rad_s_baseline"], df["cdwo_s_baseline"]))
+                      df[f"{pitch}_baseline"], df["cdwo_s_baseline"]))
     df["score"], df["score_baseline"] = st, sb
     t_ok, b_ok = (df["status"] == "ok").to_numpy(), (df["status_baseline"] == "ok").to_numpy()
     tol = TIE_TOLERANCE

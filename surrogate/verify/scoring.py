@@ -1,7 +1,9 @@
 """The scalarised objective a table minimised, applied to simulated metrics.
 
-The three minimised objectives are ΔEc, ``|pitch rate at t2|`` and
-``-CDWO``. Weights and method come from the table's meta (``config.method``):
+The three minimised objectives are ΔEc, ``|pitch rate|`` and ``-CDWO``; the
+pitch rate is the one the table minimised (its ``meta["pitch_model"]``): the
+ballistic phase's own (``pitch_rate_ballistic_rad_s``) or the reading at t2.
+Weights and method come from the table's meta (``config.method``):
 ``asf`` scores ``max_i w_i (f_hat_i - ref_i)``, every other method the
 weighted sum ``sum_i w_i f_hat_i`` (the methods that pick a Pareto point by
 another rule are compared by their weights). ``f_hat = (f - lo) / (hi - lo)``
@@ -28,6 +30,9 @@ class Scorer:
     """Score points with a table's scalarisation and normalisation."""
 
     def __init__(self, table):
+        model = str(table.meta.get("pitch_model") or "")
+        self.pitch = ("pitch_rate_ballistic_rad_s" if model.startswith("pitch_rate_ballistic")
+                      else "pitch_rate_t2_rad_s")
         method = table.meta.get("config", {}).get("method", {})
         self.method = str(method.get("name", "weighted_sum"))
         self.weights = np.asarray(method.get("weights", (1.0, 1.0, 1.0)), float)
@@ -41,7 +46,8 @@ class Scorer:
         else:
             f = table.frame
             feas = f["feasible"].to_numpy(bool) if "feasible" in f else np.ones(len(f), bool)
-            F = objectives(f["delta_ec_j"], f["pitch_rate_t2_rad_s"], f["cdwo_s"])
+            pitch = self.pitch if self.pitch in f else "pitch_rate_t2_rad_s"
+            F = objectives(f["delta_ec_j"], f[pitch], f["cdwo_s"])
             F = F[feas] if feas.any() else F
             lo = np.broadcast_to(F.min(axis=0), (self.vc_bp.size, self.ho_bp.size, 3))
             hi = np.broadcast_to(F.max(axis=0), (self.vc_bp.size, self.ho_bp.size, 3))

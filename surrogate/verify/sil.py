@@ -264,10 +264,14 @@ class CFlightLaw:
         The shared library ``build_library`` returns for a table with a flight law.
     prefix : str
         Prefix of the exported names.
+    params : FlightLawParams, optional
+        The parameters the library was exported with (``params.control_period_s`` is the
+        rate the simulator calls it at).
     """
 
-    def __init__(self, library, prefix: str = "crossing"):
+    def __init__(self, library, prefix: str = "crossing", params=None):
         self.library = Path(library)
+        self.params = params
         lib = ctypes.CDLL(str(self.library))
         try:
             size = ctypes.c_uint32.in_dll(lib, f"{prefix}_flight_state_bytes").value
@@ -323,7 +327,9 @@ def load_flight_law(table, prefix: str = "crossing", cache_dir=None) -> CFlightL
                          "(surrogate.control.flight_meta.flight_meta) before loading its C")
     lib, _ = build_library(table, prefix, cache_dir)
     try:
-        return CFlightLaw(lib, prefix)
+        from surrogate.control.flight import FlightLawParams
+
+        return CFlightLaw(lib, prefix, FlightLawParams.from_dict(table.meta["flight"]["params"]))
     except OSError as exc:
         for p in (record_path(lib), lib):
             p.unlink(missing_ok=True)
