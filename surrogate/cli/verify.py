@@ -62,6 +62,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sweep-points", type=int, default=d.sweep_points, metavar="N",
                         help="repeat the first N points at other noise levels and lags "
                         f"(default {d.sweep_points}: no sweep)")
+    parser.add_argument("--law-arm", action=argparse.BooleanOptionalAction, default=d.law_arm,
+                        help="with a table that carries a flight law, also run the baseline's "
+                        "decisions with the law: what the law alone does (default on)")
+    parser.add_argument("--landing-sweep-points", type=int, default=d.landing_sweep_points,
+                        metavar="N", help="repeat the first N points with the drive's no-load "
+                        "speed and rotor inertia and the IMU's noise and latency changed "
+                        f"(default {d.landing_sweep_points}: no sweep)")
     parser.add_argument("--jobs", type=int, metavar="N",
                         help="worker processes of the runner (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
@@ -85,7 +92,8 @@ def run(args) -> int:
                          detection_distance_m=args.detection_distance_m,
                          damper_time_constant_s=args.damper_time_constant_s,
                          sigma_ho_m=args.sigma_ho_m, sigma_vc_m_s=args.sigma_vc_m_s,
-                         sweep_points=args.sweep_points)
+                         sweep_points=args.sweep_points, law_arm=args.law_arm,
+                         landing_sweep_points=args.landing_sweep_points)
     report = verify_closed_loop(args.table, opts, fits=args.fits, sim_config=args.sim_config,
                                 out=args.out, jobs=args.jobs, scheduler=args.scheduler,
                                 store=args.store, progress=False if args.quiet else None,
