@@ -27,30 +27,47 @@ recorded trajectory; this tracker only decides when to stop.
 
 from __future__ import annotations
 
-__all__ = ["CrossingEvents"]
+import math
+
+import numpy as np
+
+from surrogate.sim._jit import compiled
+
+__all__ = ["CrossingEvents", "update_events", "EV_T1", "EV_T2", "EV_CONTINUE", "EV_STRIKE",
+           "EV_SETTLED"]
+
+# slots of CrossingEvents.state (NaN: not yet), then the constants
+EV_T1, EV_T2C, EV_T2, EV_AIR, EV_TAKEOFF, EV_LANDING, EV_SETTLE, EV_ZERO = range(8)
+_X0, _GAP, _MIN_FLIGHT, _SETTLE_S, _SETTLE_RATE, _SETTLE_VZ = range(8, 14)
+#: what :func:`update_events` returns: go on, the chassis struck, the vehicle settled
+EV_CONTINUE, EV_STRIKE, EV_SETTLED = 0, 1, 2
 
 
 class CrossingEvents:
-    """Tracks the crossing's instants step by step and says when the run is over."""
+    """Tracks the crossing's instants step by step and says when the run is over.
 
-    __slots__ = ("x0", "gap", "zero_since", "min_flight", "settle_s", "settle_rate", "settle_vz",
-                 "t1", "t2_contact",
-                 "t2", "air_start", "takeoff", "landing", "settle_since", "stop_reason",
-                 "rest_s", "rest_since", "rest_ref")
+    The instants live in :attr:`state` (NaN until they happen), which the compiled
+    step (:func:`update_events`) updates in place.
+    """
+
+    __slots__ = ("state", "stop_reason", "rest_s", "rest_since", "rest_ref")
 
     def __init__(self, solver, x0_m: float):
-        self.x0 = x0_m
-        self.gap = solver.collision_gap_s
-        self.zero_since = None
-        self.min_flight = solver.min_flight_s
-        self.settle_s = solver.settle_s
-        self.settle_rate = solver.settle_pitch_rate_rad_s
-        self.settle_vz = solver.settle_vertical_speed_m_s
-        self.t1 = self.t2_contact = self.t2 = None
-        self.air_start = self.takeoff = self.landing = self.settle_since = None
+        self.state = np.full(14, np.nan)
+        self.state[8:] = (x0_m, solver.collision_gap_s, solver.min_flight_s, solver.settle_s,
+                          solver.settle_pitch_rate_rad_s, solver.settle_vertical_speed_m_s)
         self.stop_reason = ""
         self.rest_s = solver.rest_s
         self.rest_since = self.rest_ref = None
+
+    def _get(self, k):
+        x = float(self.state[k])
+        return None if math.isnan(x) else x
+
+    t1 = property(lambda self: self._get(EV_T1), doc="First front contact (s) or None.")
+    t2_contact = property(lambda self: self._get(EV_T2C), doc="t2_contact (s) or None.")
+    t2 = property(lambda self: self._get(EV_T2), doc="t2 (s) or None.")
+    landing = property(lambda self: self._get(EV_LANDING), doc="Landing (s) or None.")
 
     def at_rest(self, t, velocities, wheel_speeds_tau) -> bool:
         """Whether the run has been at rest for ``rest_s``; call once per step.
@@ -58,7 +75,8 @@ class CrossingEvents:
         ``velocities``: the chassis and suspension velocities (m/s, rad/s), at rest
         when all are below 1e-3; ``wheel_speeds_tau``: the wheel speeds (rad/s) and
         the torque (N m), at rest when none has moved by more than 1e-3 since the
-        rest began.
+        rest began. A step whose velocities are not all below 1e-3 changes nothing
+        unless a rest has begun.
         """
         if self.t1 is None:
             return False
@@ -81,39 +99,52 @@ class CrossingEvents:
 
         ``rear_edge``: the rear wheel is pressed on the obstacle's front edge.
         """
-        if self.t1 is None:
-            if front_touch:
-                self.t1 = t
-        elif self.t2_contact is None:
-            if rear_touch or crx >= self.x0:
-                self.t2_contact = t
-        if self.t2_contact is not None and self.t2 is None:
-            if rear_edge:
-                self.zero_since = None
-            else:
-                if self.zero_since is None:
-                    self.zero_since = t
-                if t - self.zero_since >= self.gap:
-                    self.t2 = self.zero_since
-        if airborne:
-            if self.air_start is None:
-                self.air_start = t
-        else:
-            if (self.takeoff is None and self.air_start is not None and self.t2 is not None
-                    and t - self.air_start >= self.min_flight):
-                self.takeoff, self.landing = self.air_start, t
-            self.air_start = None
-        if strike:
+        code = update_events(self.state, float(t), bool(front_touch), bool(rear_touch),
+                             bool(rear_edge), float(crx), bool(airborne), bool(strike),
+                             float(thd), float(vz))
+        if code == EV_STRIKE:
             self.stop_reason = f"chassis struck the terrain at t={t:.4f} s"
-            return True
-        if airborne or self.t2 is None or crx <= self.x0:
-            self.settle_since = None
-            return False
-        if abs(thd) < self.settle_rate and abs(vz) < self.settle_vz:
-            if self.settle_since is None:
-                self.settle_since = t
-            elif t - self.settle_since >= self.settle_s:
-                return True
+        return code != EV_CONTINUE
+
+
+@compiled
+def update_events(ev, t, front_touch, rear_touch, rear_edge, crx, airborne, strike, thd, vz):
+    """:meth:`CrossingEvents.update` on its ``state``; returns ``EV_CONTINUE``,
+    ``EV_STRIKE`` or ``EV_SETTLED``."""
+    nan = math.isnan
+    x0 = ev[_X0]
+    if nan(ev[EV_T1]):
+        if front_touch:
+            ev[EV_T1] = t
+    elif nan(ev[EV_T2C]):
+        if rear_touch or crx >= x0:
+            ev[EV_T2C] = t
+    if not nan(ev[EV_T2C]) and nan(ev[EV_T2]):
+        if rear_edge:
+            ev[EV_ZERO] = np.nan
         else:
-            self.settle_since = None
-        return False
+            if nan(ev[EV_ZERO]):
+                ev[EV_ZERO] = t
+            if t - ev[EV_ZERO] >= ev[_GAP]:
+                ev[EV_T2] = ev[EV_ZERO]
+    if airborne:
+        if nan(ev[EV_AIR]):
+            ev[EV_AIR] = t
+    else:
+        if (nan(ev[EV_TAKEOFF]) and not nan(ev[EV_AIR]) and not nan(ev[EV_T2])
+                and t - ev[EV_AIR] >= ev[_MIN_FLIGHT]):
+            ev[EV_TAKEOFF], ev[EV_LANDING] = ev[EV_AIR], t
+        ev[EV_AIR] = np.nan
+    if strike:
+        return EV_STRIKE
+    if airborne or nan(ev[EV_T2]) or crx <= x0:
+        ev[EV_SETTLE] = np.nan
+        return EV_CONTINUE
+    if abs(thd) < ev[_SETTLE_RATE] and abs(vz) < ev[_SETTLE_VZ]:
+        if nan(ev[EV_SETTLE]):
+            ev[EV_SETTLE] = t
+        elif t - ev[EV_SETTLE] >= ev[_SETTLE_S]:
+            return EV_SETTLED
+    else:
+        ev[EV_SETTLE] = np.nan
+    return EV_CONTINUE
