@@ -23,7 +23,11 @@ from __future__ import annotations
 
 from surrogate.sim.imu import Imu
 
-__all__ = ["FlightHook", "NoFlight"]
+__all__ = ["FlightHook", "NoFlight", "NEVER"]
+
+
+#: The next instant of a loop without a flight law: never.
+NEVER = 2**62
 
 
 class NoFlight:
@@ -31,6 +35,7 @@ class NoFlight:
 
     __slots__ = ("wheel_torque",)
     active = False
+    next_instant = NEVER
 
     def __init__(self, wheel_torque):
         self.wheel_torque = wheel_torque
@@ -75,9 +80,20 @@ class FlightHook:
         self.reading = None
         self.active, self.torque_nm = False, 0.0
 
+    @property
+    def next_instant(self) -> int:
+        """The next sample or control instant (ticks): :meth:`tick` is due there."""
+        return min(self.next_ctrl, self.next_imu)
+
     def update(self, n_tick: int, params: tuple, th, thd, vx, vz, wf, wr) -> tuple:
         """At the start of the step at tick ``n_tick``: sample and step the law if due; return
         the step policy's parameters for this step (:meth:`policy_params`)."""
+        self.tick(n_tick, th, thd, vx, vz, wf, wr)
+        return self.policy_params(params, n_tick)
+
+    def tick(self, n_tick: int, th, thd, vx, vz, wf, wr) -> int:
+        """At the start of the step at tick ``n_tick``: sample and step the law if due; return
+        the next instant (ticks). Every step must end on or before it."""
         if n_tick >= self.next_imu:
             self.reading = self.imu.sample(th, thd, vx, vz, wf, wr)
             self.next_imu = (n_tick // self.imu_ticks + 1) * self.imu_ticks
@@ -85,7 +101,7 @@ class FlightHook:
             active, tau = self.law.step(*self.reading)
             self.active, self.torque_nm = bool(active), float(tau)
             self.next_ctrl = (n_tick // self.ctrl_ticks + 1) * self.ctrl_ticks
-        return self.policy_params(params, n_tick)
+        return min(self.next_ctrl, self.next_imu)
 
     def wheel_torque(self, t_s: float, climbing: bool, rim_speed_m_s: float,
                      dt_s: float) -> float:

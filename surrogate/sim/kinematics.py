@@ -55,3 +55,7 @@ def chassis_strikes(X, Z, ct, st, half_length, half_height, x0, x1, h) -> bool:
 def pitch_deg(theta_joint_rad: float) -> float:
     """Reported pitch (nose-up positive, degrees) from the pitch joint angle."""
     return -math.degrees(theta_joint_rad)
+
+
+#: :func:`wheel_centres` compiled, for the step kernel (:mod:`surrogate.sim.stepforces`).
+wheel_centres_compiled = compiled(wheel_centres)

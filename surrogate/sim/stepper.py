@@ -29,7 +29,6 @@ from surrogate.sim.drivetrain import Drivetrain
 from surrogate.sim.events import CrossingEvents
 from surrogate.sim.flightloop import FlightHook, NoFlight
 from surrogate.sim.forces import REDUCED_MAP, Suspension, reduced_inverse_mass
-from surrogate.sim.kinematics import read_state, wheel_centres
 from surrogate.sim.model import (
     JOINTS,
     N_JOINTS,
@@ -38,7 +37,15 @@ from surrogate.sim.model import (
     build_terrain,
     build_vehicle,
 )
-from surrogate.sim.stepforces import StepMemory, step_forces
+from surrogate.sim.stepforces import (
+    STEP_CONSTANTS,
+    STEP_DECIDE,
+    STEP_NONFINITE,
+    STEP_OK,
+    STEP_STRIKE,
+    StepMemory,
+    step_kernel,
+)
 from surrogate.sim.stepsize import StepPolicy
 from surrogate.sim.trajectory import RECORD_FIELDS, Trajectory, Trial
 
@@ -150,7 +157,7 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
         rec, status, message, decision, unconverged = _step_loop(scene, trial, cfg, client,
                                                                  controller)
         events = scene.events
-        data = np.asarray(rec, dtype=float).reshape(-1, len(RECORD_FIELDS))
+        data = rec
         return Trajectory(data=data, trial=trial, config=cfg, x0_m=scene.x0, x1_m=scene.x1,
                           geometry=scene.geom, status=status, message=message,
                           events={"t1_s": events.t1, "t2_contact_s": events.t2_contact,
@@ -161,97 +168,101 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
             p.disconnect(physicsClientId=client)
 
 
+def _constants(scene: _Scene, cfg: SimConfig, controller) -> np.ndarray:
+    """The :data:`~surrogate.sim.stepforces.STEP_CONSTANTS` of the scene, as an array."""
+    k = np.array((*scene.geo, *scene.policy.params, *scene.law.params, *scene.susp.params,
+                  *scene.attach, controller.detection_distance_m,
+                  controller.damper_time_constant_s, cfg.vehicle.wheel_to_cylinder_ratio,
+                  scene.drive.coupling_kg_m2, cfg.solver.collision_gap_s), dtype=float)
+    assert len(k) == len(STEP_CONSTANTS)
+    return k
+
+
 def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, controller):
-    """Step the scene until the run is over: (records, status, message, decision, unconverged)."""
-    sol, susp, events, policy, body = cfg.solver, scene.susp, scene.events, scene.policy, scene.body
-    r, x0, x1, h = scene.geo[:4]
-    ax_f, az_f, ax_r, az_r = scene.attach
+    """Step the scene until the run is over: (records, status, message, decision, unconverged).
+
+    Per step: read the joint states, run the flight law if one of its instants is due,
+    the mass matrix when due, the compiled step (:func:`~surrogate.sim.stepforces.step_kernel`),
+    the wheel torque, apply the forces and step.
+    """
+    sol, events, policy, body, hook = cfg.solver, scene.events, scene.policy, scene.body, \
+        scene.flight
+    r, h = scene.geo[0], scene.geo[3]
     tick_s, ticks = policy.tick_s, policy.base
     dt = ticks * tick_s
-    cav = cav_cmd = controller.initial_cav_ns_mm
-    n_ratio, decision = cfg.vehicle.wheel_to_cylinder_ratio, None
-    lag_s, detect_m = controller.damper_time_constant_s, controller.detection_distance_m
-    decide, wheel_torque, hook = controller.decide, scene.flight.wheel_torque, scene.flight
+    decision, decide, wheel_torque = None, controller.decide, hook.wheel_torque
     all_joints, torque_mode = list(range(N_JOINTS)), p.TORQUE_CONTROL
     get_states, set_forces = p.getJointStates, p.setJointMotorControlArray
     step, set_param, mass_matrix = p.stepSimulation, p.setPhysicsEngineParameter, \
         p.calculateMassMatrix
-    cos, sin, isfinite, S = math.cos, math.sin, math.isfinite, REDUCED_MAP
-    append = (rec := []).append
+    isfinite, S, kernel = math.isfinite, REDUCED_MAP, step_kernel
     status, message = "ok", ""
     max_ticks = int(round(sol.max_time_s / tick_s))
     mass_every = sol.mass_matrix_interval_steps * policy.base  # ticks
-    sink, n_tick, last_mass, obstacle_contact, minv2, unconverged = 0.5 * r, 0, -10**18, \
-        False, None, 0
-    geo, policy_p, law_p, susp_p = scene.geo, policy.params, scene.law.params, susp.params
-    memory = ((mem := StepMemory()).ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)
-    gap_s = float(sol.collision_gap_s)
-    clip, coupling, w_prev = scene.clip, scene.drive.coupling_kg_m2, trial.vc_m_s / r  # ω̄(0)
+    n_tick, last_mass, obstacle_contact, row = 0, -10**18, False, 0
+    k, ev = _constants(scene, cfg, controller), events.state
+    loop = np.array([controller.initial_cav_ns_mm, controller.initial_cav_ns_mm,
+                     scene.susp.c_long, trial.vc_m_s / r, ticks, 0.0, 0.0])  # LOOP_STATE
+    mem, minv2, forces = StepMemory(), np.zeros((8, 8)), np.zeros(N_JOINTS)
+    memory = (mem.ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)
+    rec = np.empty((4096, len(RECORD_FIELDS)))
+    clip, next_instant, active = scene.clip, hook.next_instant, hook.active
     (w_lo, w_hi), (t_lo, t_hi) = scene.drive.plain_band_rad_s, scene.drive.plain_torque_nm
     while n_tick < max_ticks:
         t = n_tick * tick_s
-        (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr) = read_state(
-            get_states(body, READ_JOINTS, physicsClientId=client))
-        if not isfinite(X + Z + th + vX + vZ + thd + qfx + qfz + vfx + vfz + wf + qrz
-                        + vrz + wr):
-            status, message = "diverged", f"non-finite state at t={t:.5f} s"
-            break
-        ct, st = cos(th), sin(th)
-        cfx, cfz, vcfx, vcfz, crx, crz, vcrx, vcrz = wheel_centres(
-            X, Z, vX, vZ, thd, ct, st, qfx, qfz, vfx, vfz, qrz, vrz, ax_f, az_f, ax_r, az_r)
-        if cfz < r - sink or crz < r - sink or (x0 <= cfx <= x1 and cfz < h + r - sink):
-            status, message = "diverged", f"wheel sank through the terrain at t={t:.5f} s"
-            break
-        step_p = hook.update(n_tick, policy_p, th, thd, vX, vZ, wf, wr)  # flight law or NoFlight
-        # --- the controller: decide once at detection, damper lag ---
-        if decision is None and x0 - (cfx + r) <= detect_m:
-            cav_cmd, tau_cmd = decide(vX, h)
-            decision = {"decision_t_s": t, "cav_command_ns_mm": float(cav_cmd),
-                        "tau_command_nm": None if tau_cmd is None else float(tau_cmd)}
-        if cav != cav_cmd:
-            cav = cav_cmd if lag_s <= 0.0 else cav + (cav_cmd - cav) * (
-                1.0 - math.exp(-dt / lag_s))
-            susp.set_damping(cav, n_ratio)
-        # --- step size and forces (compiled: surrogate.sim.stepforces) ---
-        if n_tick - last_mass >= (policy.base if obstacle_contact else mass_every):
+        ((X, vX, _, _), (Z, vZ, _, _), (th, thd, _, _), (qfx, vfx, _, _), (qfz, vfz, _, _),
+         (_, wf, _, _), (qrz, vrz, _, _), (_, wr, _, _)) = get_states(
+            body, READ_JOINTS, physicsClientId=client)
+        if n_tick >= next_instant:  # the flight law's sample or control instant
+            next_instant, active = hook.tick(n_tick, th, thd, vX, vZ, wf, wr), hook.active
+        if (n_tick - last_mass >= (policy.base if obstacle_contact else mass_every)
+                and isfinite(X + Z + th + qfx + qfz + qrz)):
             M = mass_matrix(body, [X, Z, th, qfx, qfz, 0.0, qfx, qfz, 0.0, qrz, 0.0, qrz,
                                    0.0], physicsClientId=client)
             minv2 = reduced_inverse_mass(np.fromiter(chain(*M), float, N_JOINTS**2), S)
             last_mass = n_tick
-        (new_ticks, front_touch, rear_touch, front_edge, rear_edge, airborne, strike, ok,
-         n_fo, n_ro, n_fg, n_rg, n_fe, n_re, q) = step_forces(
-            geo, step_p, law_p, susp_p, susp.c_long, minv2, *memory, t, gap_s,
-            events.t2 is not None, X, Z, ct, st, vX, vZ, thd, qfx, qfz, vfx, vfz, wf,
-            qrz, vrz, wr, cfx, cfz, vcfx, vcfz, crx, crz, vcrx, vcrz)
+        if row == len(rec):
+            rec = np.concatenate((rec, np.empty_like(rec)))
+        state = (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr)
+        code, new_ticks, obstacle_contact, climbing, still = kernel(
+            k, loop, ev, minv2, *memory, forces, rec, row, t, next_instant - n_tick, active,
+            *state)
+        if code == STEP_DECIDE:  # once, at the detection: nothing was done yet
+            cav_cmd, tau_cmd = decide(vX, h)
+            loop[1] = cav_cmd
+            decision = {"decision_t_s": t, "cav_command_ns_mm": float(cav_cmd),
+                        "tau_command_nm": None if tau_cmd is None else float(tau_cmd)}
+            code, new_ticks, obstacle_contact, climbing, still = kernel(
+                k, loop, ev, minv2, *memory, forces, rec, row, t, next_instant - n_tick,
+                active, *state)
+        if code >= STEP_NONFINITE:
+            status = "diverged"
+            message = (f"non-finite state at t={t:.5f} s" if code == STEP_NONFINITE
+                       else f"wheel sank through the terrain at t={t:.5f} s")
+            break
         if new_ticks != ticks:
             ticks = new_ticks
             dt = ticks * tick_s
             set_param(fixedTimeStep=dt, physicsClientId=client)
-        obstacle_contact = front_touch or rear_touch
-        unconverged += not ok
-        done = events.update(t, front_touch, rear_touch, n_re > 0.0, crx, airborne, strike,
-                             thd, vZ)
-        # --- drive torque (one command, the motor line per axle) and suspension; the
-        # rotor's true angular momentum, one step late (surrogate.sim.drivetrain) ---
-        w_mean = 0.5 * (wf + wr)
-        tau = wheel_torque(t, events.t1 is not None and events.t2 is None, r * w_mean, dt)
+        # --- drive torque (one command, the motor line per axle) ---
+        tau = wheel_torque(t, climbing, r * (0.5 * (wf + wr)), dt)
         if w_lo < wf < w_hi and w_lo < wr < w_hi and t_lo <= tau <= t_hi:
             tau_f = tau_r = tau  # both axles where the line is just the current limits
         else:
             tau_f, tau_r = clip(tau, wf), clip(tau, wr)
-        q_x, q_z, q_th, q_fl, q_fv, q_fw, q_rv, q_rw = q
-        q_th += coupling * (w_mean - w_prev) / dt
-        q_fw, q_rw, w_prev = q_fw + tau_f, q_rw + tau_r, w_mean
-        set_forces(body, all_joints, torque_mode,
-                   forces=[q_x, q_z, q_th, q_fl, q_fv, q_fw, q_fl, q_fv, q_fw,
-                           q_rv, q_rw, q_rv, q_rw], physicsClientId=client)
-        if (not done and events.t1 is not None
+        fl = forces.tolist()
+        fl[5] = fl[8] = fl[5] + tau_f
+        fl[10] = fl[12] = fl[10] + tau_r
+        set_forces(body, all_joints, torque_mode, forces=fl, physicsClientId=client)
+        out = rec[row]
+        out[15], out[16] = tau_f, tau_r
+        row += 1
+        done = code != STEP_OK
+        if code == STEP_STRIKE:
+            events.stop_reason = f"chassis struck the terrain at t={t:.4f} s"
+        elif (not done and (still or events.rest_ref is not None)
                 and events.at_rest(t, (vX, vZ, thd, vfx, vfz, vrz), (wf, wr, tau_f, tau_r))):
             done = True
-        # flags are bools here; the array below makes them 0.0 / 1.0
-        append((t, X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr, tau_f, tau_r,
-                n_fo, n_ro, n_fg, n_rg, front_touch, rear_touch, dt,
-                front_edge, rear_edge, n_fe, n_re, airborne, strike, cav, hook.active))
         if done:
             message = events.stop_reason
             break
@@ -260,4 +271,4 @@ def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, control
     else:
         if events.t2 is None:
             message = f"rear axle did not reach the obstacle in {sol.max_time_s:g} s"
-    return rec, status, message, decision, unconverged
+    return rec[:row].copy(), status, message, decision, int(loop[6])
