@@ -17,6 +17,8 @@ against 28.5 us per step (+1.6 %), the metrics 1.3 against 2.4 ms.
 """
 
 import argparse
+import cProfile
+import pstats
 import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -24,7 +26,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pybullet as p
 
-from surrogate.sim import SimConfig, simulate
+from surrogate.sim import SimConfig, simulate, validate_trial
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.convergence import crossing_error, refined_config
 from surrogate.sim.model import VehicleGeometry, build_vehicle
@@ -47,6 +49,44 @@ def bare_step_us(cfg: SimConfig, steps: int) -> float:
         return (time.perf_counter() - t0) / steps * 1e6
     finally:
         p.disconnect(client)
+
+
+def loop_step_us(cfg: SimConfig, repeats: int) -> tuple[float, int]:
+    """Median per-step wall time of the step loop alone (``run_trial``, no metrics)."""
+    from surrogate.sim.stepper import run_trial
+
+    trial = validate_trial(0.5 * WR, 9.0, 1.6, None, cfg)
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        traj = run_trial(trial, cfg)
+        out.append((time.perf_counter() - t0) / len(traj.data) * 1e6)
+    return statistics.median(out), len(traj.data)
+
+
+def profile_split(cfg: SimConfig) -> dict[str, float]:
+    """Share of the step loop's time (cProfile, own time) in each pybullet call and in ours."""
+    from surrogate.sim.stepper import run_trial
+
+    trial = validate_trial(0.5 * WR, 9.0, 1.6, None, cfg)
+    run_trial(trial, cfg)
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(3):
+        run_trial(trial, cfg)
+    prof.disable()
+    stats = pstats.Stats(prof).stats
+    split, total = {}, 0.0
+    for (_, _, name), (_, _, own, _, _) in stats.items():
+        key = name[len("<built-in method pybullet."):-1] if "pybullet." in name else "ours"
+        if key in ("connect", "disconnect", "resetSimulation", "createMultiBody",
+                   "resetJointState", "createCollisionShape", "createVisualShape",
+                   "changeDynamics", "setGravity"):
+            continue  # the scene's set-up, not the steps
+        split[key] = split.get(key, 0.0) + own
+        total += own
+    return {k: v / total for k, v in sorted(split.items(), key=lambda kv: -kv[1]) if v / total
+            > 0.005}
 
 
 def _pair(case):
@@ -96,6 +136,16 @@ def main() -> None:
     print(f"per step: {med_step:.1f} us; bare stepSimulation on the same multibody: "
           f"{bare:.1f} us; ratio {med_step / bare:.2f} (before: {BEFORE['step_us']:.0f} us, "
           f"ratio {BEFORE['ratio']:.1f})")
+    loop_us, loop_n = loop_step_us(cfg, args.repeats)
+    bare_loop = statistics.median(bare_step_us(cfg, loop_n) for _ in range(args.repeats))
+    print(f"step loop alone (run_trial, no metrics), median of {args.repeats}: {loop_us:.1f} us "
+          f"per step; bare stepSimulation {bare_loop:.1f} us; ratio {loop_us / bare_loop:.2f}")
+    split = profile_split(cfg)
+    ours = split.get("ours", 0.0)
+    print("split of the step loop's time (cProfile, own time): pybullet "
+          f"{100 * (1 - ours):.0f} % ("
+          + ", ".join(f"{k} {100 * v:.0f} %" for k, v in split.items() if k != "ours")
+          + f"), ours {100 * ours:.0f} %")
     if args.convergence:
         convergence(args.jobs)
 
