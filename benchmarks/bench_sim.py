@@ -14,6 +14,13 @@ With the slip computed in one compiled loop (three alternating rounds of nine,
 wall time, medians): 0.179 s against 0.189 s per trial, 28.9 against 30.4 us per
 step; the step loop alone (``run_trial`` on a reused client, CPU time): 28.0
 against 28.5 us per step (+1.6 %), the metrics 1.3 against 2.4 ms.
+One compiled call per step on arrays (state checks, wheel centres, damper lag, step
+size, forces, events, record) and the flight law called only at its instants (commit
+462c21a before, two alternating rounds of five, shared machine, medians): 0.166 s
+against 0.197 s per trial, 26.8 against 31.7 us per step (ratio 3.0 against 3.5); the
+step loop alone 24.4 against 30.3 us (ratio 2.7 against 3.3). The profiler puts 59 %
+of the loop in pybullet's calls (stepSimulation 40 %, about 1.1 bare steps; reading
+and setting the joints 17 %), 41 % in ours.
 """
 
 import argparse
