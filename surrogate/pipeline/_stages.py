@@ -81,9 +81,15 @@ class Stage:
 def _sim_config_file(ctx) -> Path | None:
     """The study's [simulator] table with the flight stage's law, or the study's
     [simulator] table (a design file may carry its own instead)."""
-    if ctx.study.flight.enabled:
+    if _flight_on(ctx):
         return ctx.path("flight", "simulator.toml")
     return ctx.path("config", "simulator.toml") if ctx.study.simulator else None
+
+
+def _flight_on(ctx) -> bool:
+    """Whether the study runs the flight law (a study without a [flight] table does not)."""
+    flight = getattr(ctx.study, "flight", None)
+    return bool(flight is not None and flight.enabled)
 
 
 def _verify_sim_config(ctx) -> Path:
@@ -103,7 +109,7 @@ def _flight_run(ctx):
 
 def _flight_meta(ctx) -> dict | None:
     """The table's flight law: the chosen parameters and the drive's motor line."""
-    if not ctx.study.flight.enabled:
+    if not _flight_on(ctx):
         return None
     from surrogate.sim.config import load_sim_config
 
@@ -173,7 +179,7 @@ def _doe_inputs(ctx):
 
     s = ctx.study
     files = {"config/simulator.toml": ctx.path("config", "simulator.toml")}
-    if ctx.study.flight.enabled:
+    if _flight_on(ctx):
         files["flight/simulator.toml"] = ctx.path("flight", "simulator.toml")
     for key in ("design", "heldout", "campaign"):
         ref = getattr(s.doe, key)
@@ -306,7 +312,7 @@ STAGES = (
     Stage("flight", _flight_run, lambda c: c.study.flight.to_dict(),
           lambda c: _files(c, "config/simulator.toml"),
           lambda c: [c.path("flight", "flight.json"), c.path("flight", "simulator.toml")],
-          enabled=lambda c: c.study.flight.enabled),
+          enabled=_flight_on),
     Stage("doe", _doe_run, _doe_key_options, _doe_inputs, _doe_outputs),
     Stage("fit", _fit_run, lambda c: c.study.fit.to_dict(),
           lambda c: _files(c, "doe/dataset.csv",
@@ -316,7 +322,7 @@ STAGES = (
     Stage("optimise", _optimise_run, lambda c: {},
           lambda c: _files(c, "fit/fits.json", "config/optimise.toml",
                            *(["flight/flight.json", "flight/simulator.toml"]
-                             if c.study.flight.enabled else [])),
+                             if _flight_on(c) else [])),
           lambda c: [c.path("optimise", "table.csv")]),
     Stage("export", _export_run, lambda c: c.study.export.to_dict(),
           lambda c: _files(c, "optimise/table.csv",
@@ -324,7 +330,7 @@ STAGES = (
           lambda c: [c.path("export")]),
     Stage("verify", _verify_run, _verify_key_options,
           lambda c: _files(c, "optimise/table.csv", "fit/fits.json", "config/simulator.toml",
-                           *(["flight/simulator.toml"] if c.study.flight.enabled else [])),
+                           *(["flight/simulator.toml"] if _flight_on(c) else [])),
           lambda c: [c.path("verify", "verify.csv")],
           enabled=lambda c: c.study.verify.points > 0),
     Stage("report", _report_run, lambda c: {}, _report_inputs,

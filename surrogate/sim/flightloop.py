@@ -1,17 +1,17 @@
 """The flight law in the step loop: IMU samples, control ticks, zero-order hold.
 
-:class:`FlightHook` runs a controller's ``flight_law``
+``FlightHook`` runs a controller's ``flight_law``
 (:class:`~surrogate.control.flight.FlightLaw` or anything with its ``reset`` and
-``step``) inside :func:`surrogate.sim.stepper.run_trial`:
+``step``) inside ``run_trial``:
 
-- the IMU (:class:`~surrogate.sim.imu.Imu`) takes a sample at every multiple of
+- the IMU (``Imu``) takes a sample at every multiple of
   its sample period, the law steps at every multiple of its control period
   (``params.control_period_s``) on the latest delivered sample; both periods are
   whole numbers of simulator ticks (checked by the config);
 - the law's command (active flag and torque) is held until its next tick;
 - **no step crosses a sample or control instant**: while the law runs, each
   step's policy is capped to the ticks left to the next instant
-  (:meth:`FlightHook.policy_params`), so the step policy's coarse steps (the
+  (``policy_params``), so the step policy's coarse steps (the
   ground step, and a flight step of ``flight_step_multiple`` base steps, which
   can exceed the control period) end on it. The cap shortens the step that the
   contact forces are computed for — it never truncates a step after its forces

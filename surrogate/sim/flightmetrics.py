@@ -9,9 +9,9 @@ nose-up positive, as ``pitch_rate_t2_rad_s``):
 
 - ``pitch_rate_flight_rad_s``: ``(L - (4 I_w + s G I_r) ω_g) / I``, at the
   take-off sample (the first sample of the flight the landing ends): ``L`` the
-  system's angular momentum about its CoM (:func:`angular_momentum`), ``ω_g =
+  system's angular momentum about its CoM (``angular_momentum``), ``ω_g =
   vx_CoM / r`` the wheels' ground speed at the CoM's horizontal speed, ``I`` the
-  system's pitch inertia about its CoM (:func:`pitch_inertia`). It is the pitch
+  system's pitch inertia about its CoM (``pitch_inertia``). It is the pitch
   rate the whole vehicle turns at once its wheels (and rotor) spin at ground
   speed: the rotation it keeps through the flight and lands with unless a flight
   law trades wheel speed for it. NaN without a flight.

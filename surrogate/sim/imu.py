@@ -18,7 +18,7 @@ Pitch, pitch rate and each specific-force axis get white Gaussian noise of
 standard deviation ``pitch_noise_rad``, ``pitch_rate_noise_rad_s`` and
 ``accel_noise_m_s2``; pitch and pitch rate also a constant bias. The noise is
 drawn once per trial, for every sample the run can take, from a
-:class:`numpy.random.Generator` seeded by ``imu.seed`` and the trial's factors:
+``Generator`` seeded by ``imu.seed`` and the trial's factors:
 the same trial under the same config reads the same noise.
 
 Latency: a sample is delivered ``L = round(latency_s / T)`` sample periods

@@ -47,7 +47,7 @@ def optimise_fits(fits, config=None, *, out=None, figures=None, flight=None):
         Also write heatmaps and Pareto fronts of some cells into this directory.
     flight : dict, optional
         The flight law the vehicle runs after the climb (``{"params": ..., "motor":
-        ...}``, :mod:`surrogate.stages.flight`): carried in the table's metadata, so
+        ...}``, ``surrogate.stages.flight``): carried in the table's metadata, so
         that its exports and the closed-loop check run it.
 
     Returns

@@ -140,6 +140,10 @@ def _result_columns(df: pd.DataFrame, tau_mean) -> None:
     df["landing_pitch_deg"] = np.nan
     df["max_abs_pitch_deg"] = np.nan
     df["lands_on_wheels"] = True
+    # no flight is modelled either (empty: no ballistic pitch-rate surface)
+    for col in ("pitch_rate_flight_rad_s", "pitch_rate_flight_mean_rad_s",
+                "touchdown_accel_peak_m_s2", "flight_active_s", "pitch_rate_ballistic_rad_s"):
+        df[col] = np.nan
     df["n_steps"] = 20000
 
 
@@ -190,7 +194,7 @@ def synthetic_dataset(
     --------
     >>> df = synthetic_dataset()
     >>> df.shape
-    (125, 35)
+    (125, 40)
     >>> sorted(df.status.unique())
     ['ok']
     """

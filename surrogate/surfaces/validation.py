@@ -26,7 +26,13 @@ import pandas as pd
 
 from surrogate.errors import InputError
 from surrogate.surfaces.between import bracket
-from surrogate.surfaces.dataset import TAU_DATA_COLUMN, base_metric, is_tau_metric, lands_on_wheels
+from surrogate.surfaces.dataset import (
+    OPTIONAL_METRICS,
+    TAU_DATA_COLUMN,
+    base_metric,
+    is_tau_metric,
+    lands_on_wheels,
+)
 
 __all__ = ["frame_predictions", "validate_heldout", "VALIDATION_COLUMNS"]
 
@@ -71,10 +77,10 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str):
     elif fitset.has_torque_factor and "torque_policy" in rows.columns:
         hold = rows[rows["torque_policy"].astype(str) == "hold-speed"]
         rows = hold if len(hold) else rows
-    if base_metric(metric) == "landing_pitch_deg":  # trials that did not land have none
+    if base_metric(metric) in OPTIONAL_METRICS:  # trials without the value (no landing)
         rows = rows[np.isfinite(pd.to_numeric(rows[target], errors="coerce"))]
-        if "lands_on_wheels" in rows.columns:  # nor those that tipped over (as in the fit)
-            rows = rows[lands_on_wheels(rows)]
+    if base_metric(metric) == "landing_pitch_deg" and "lands_on_wheels" in rows.columns:
+        rows = rows[lands_on_wheels(rows)]  # nor those that tipped over (as in the fit)
     out = pd.DataFrame(index=rows.index, columns=["ho_m", "y", "yhat", "low", "high"],
                        dtype=float)
     out["ho_m"] = rows["ho_m"].astype(float)

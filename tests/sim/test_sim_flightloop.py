@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from surrogate.control.flight import FlightLaw, FlightLawParams
+from surrogate.control.motor import MotorLine
 from surrogate.control.vehicle import OpenLoopController
 from surrogate.doe.dataset import format_row
 from surrogate.errors import InputError
@@ -134,7 +135,7 @@ def test_run_trial_builds_the_law_of_the_config():
     tick = cfg.solver.time_step_s / cfg.solver.impact_substeps
     ticks = np.rint(traj["t"] / tick).astype(np.int64)
     assert np.all(np.isin(np.arange(0, ticks[-1] + 1, 200), ticks))
-    assert isinstance(FlightLaw(cfg.flight.params(), None), FlightLaw)
+    assert isinstance(FlightLaw(cfg.flight.params(), MotorLine.from_drive(cfg.drive)), FlightLaw)
     # the controller's own law wins over the config's
     never = _Law(on=10**9)
     traj = run_trial(trial, cfg, controller=OpenLoopController(trial, cfg.drive, WR,

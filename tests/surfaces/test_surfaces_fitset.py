@@ -44,7 +44,7 @@ def test_contract_attributes(fitsets, dataset_name):
     df, fs = fitsets(dataset_name)
     # the simulator's data also has the landing pitch (an optional metric)
     assert fs.metrics[:len(METRICS)] == METRICS
-    assert set(fs.metrics[len(METRICS):]) <= {"landing_pitch_deg"}
+    assert set(fs.metrics[len(METRICS):]) <= {"landing_pitch_deg", "pitch_rate_ballistic_rad_s"}
     levels = np.sort(df.ho_m.round(9).unique())
     np.testing.assert_array_equal(fs.ho_levels_m, levels)
     assert isinstance(fs.dxw_limit_m, float) and fs.dxw_limit_m == df.dxw_limit_m.iloc[0]
@@ -65,6 +65,8 @@ def test_entries_hold_the_required_keys_and_paper_models(fitsets, dataset_name):
         assert set(ENTRY_KEYS) <= set(entry)
         if entry["metric"] in PAPER_FORMS:
             assert entry["model"] == PAPER_FORMS[entry["metric"]]
+        elif entry["metric"].startswith("pitch_rate_ballistic_rad_s"):  # eq. 3's forms
+            assert entry["model"] == ("poly321" if "@" in entry["metric"] else "poly32")
         else:  # the constraint: model chosen by CV
             assert entry["model"] == best_model(entry["selection"])
     failed = int((df.status != "ok").sum())
