@@ -94,7 +94,7 @@ def _flight_on(ctx) -> bool:
 
 def _verify_sim_config(ctx) -> Path:
     """The vehicle the closed-loop check simulates."""
-    return _sim_config_file(ctx) or ctx.path("config", "simulator.toml")
+    return ctx.path("flight" if _flight_on(ctx) else "config", "simulator.toml")
 
 
 def _flight_run(ctx):
