@@ -446,7 +446,7 @@ def _check_export(fmt: str, table, d: Path) -> None:
 
     from surrogate.export import int_layout, lookup_int, lookup_policy
 
-    texts = {p.name: p.read_text() for p in d.iterdir() if p.suffix != ".mat"}
+    texts = {p.name: p.read_text() for p in d.iterdir() if p.suffix not in (".mat", ".fmu")}
     for name, text in texts.items():
         if name.endswith(".c"):  # every array initialiser holds finite literals only
             for block in re.findall(r"= \{(.*?)\};", text, flags=re.S):

@@ -1,7 +1,7 @@
 """The export formats and the writer of a table's files.
 
 :data:`FORMAT_FILES` maps each format name to the function that returns its
-files (name -> text, or bytes for ``.mat``) for a table and a symbol prefix.
+files (name -> text, or bytes for ``.mat`` and ``.fmu``) for a table and a symbol prefix.
 Every writer returns the paths it wrote; files are written to a temporary
 name and moved into place, so nothing is left half-written on an error, and
 :func:`export_table` writes its whole set of files together or not at all.
@@ -19,6 +19,7 @@ import surrogate.export.cfloat as cfloat
 import surrogate.export.cint as cint
 import surrogate.export.csv_export as csv_export
 import surrogate.export.dcm as dcm
+import surrogate.export.fmu as fmu
 import surrogate.export.json_export as json_export
 import surrogate.export.matlab as matlab
 from surrogate._atomic import write_set
@@ -38,6 +39,7 @@ FORMAT_FILES = {
     "dcm": dcm.files,
     "a2l": a2l.files,
     "mat": matlab.files,
+    "fmu": fmu.files,
 }
 FORMATS = tuple(FORMAT_FILES)
 
