@@ -145,31 +145,34 @@ static int is_input(fmi2ValueReference vr)
 """
 
 
-def _lifecycle(P: str, law: bool, guid: str, period_s: float) -> str:
-    reset = f"    {P}_flight_reset(&m->law);\n    m->active = 0;\n    m->torque = 0.0f;\n" \
-        if law else ""
-    period = f"    m->period_s = {period_s!r};\n" if law else ""
-    return f"""
+_INFO = r"""
 FMI2_Export const char *fmi2GetTypesPlatform(void)
-{{
+{
     return fmi2TypesPlatform;
-}}
+}
 
 FMI2_Export const char *fmi2GetVersion(void)
-{{
+{
     return fmi2Version;
-}}
+}
 
 FMI2_Export fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
                                            const fmi2String categories[])
-{{
+{
     (void)c;
     (void)on;
     (void)n;
     (void)categories;
     return fmi2OK;
-}}
+}
+"""
 
+
+def _lifecycle(P: str, law: bool, guid: str, period_s: float) -> str:
+    reset = f"    {P}_flight_reset(&m->law);\n    m->active = 0;\n    m->torque = 0.0f;\n" \
+        if law else ""
+    period = f"    m->period_s = {period_s!r};\n" if law else ""
+    return f"""
 static void restart(Instance *m)
 {{
     unsigned k;
@@ -417,5 +420,5 @@ def glue_source(P: str, guid: str, period_s: float | None) -> str:
 #include <stdint.h>
 #include <string.h>
 #include "{P}_table.h"
-""" + _DECLS + _state(P, law) + _lifecycle(P, law, guid, period_s or 0.0) + _access(P, law)
+""" + _DECLS + _state(P, law) + _INFO + _lifecycle(P, law, guid, period_s or 0.0) + _access(P, law)
             + _unsupported() + _do_step(P, law))

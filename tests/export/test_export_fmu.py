@@ -193,3 +193,21 @@ def test_a_broken_compiler_is_one_line(paper_table, tmp_path, monkeypatch):
     monkeypatch.setenv("CC", "false")
     with pytest.raises(InputError, match=r"did not compile with .*false \(exit 1"):
         export_table(paper_table, ["fmu"], tmp_path / "out")
+
+
+def test_the_command_line_writes_it_and_refuses_in_one_line(law_table, tmp_path, capsys,
+                                                           monkeypatch):
+    from surrogate.cli import main
+
+    path, _ = law_table.to_csv(tmp_path / "t.csv")
+    assert main(["export", str(path), "--format", "fmu", "--prefix", "ecu", "--out",
+                 str(tmp_path / "o")]) == 0
+    fmu = tmp_path / "o" / "ecu.fmu"
+    assert validate_fmu(str(fmu)) == []
+    md = fmpy.read_model_description(str(fmu))
+    assert "flight_torque_nm" in {v.name for v in md.modelVariables}  # the sidecar's law
+    capsys.readouterr()
+    monkeypatch.setattr(fmu_mod, "find_compiler", lambda: None)
+    assert main(["export", str(path), "--format", "fmu", "--out", str(tmp_path / "p")]) == 2
+    err = capsys.readouterr().err
+    assert "needs a C compiler" in err and len(err.strip().splitlines()) == 1
