@@ -11,6 +11,12 @@ from surrogate.errors import InputError
 NAME = "simulate"
 HELP = "Simulate one obstacle crossing and print its metrics."
 ORDER = 10
+EXAMPLES = """\
+examples:
+  surrogate simulate --ho 0.25wr --vc 6 --cav 1.6
+  surrogate simulate --ho 0.03 --vc 12 --cav 6.4 --json --plot trial.png
+  surrogate simulate --ho 0.25wr --vc 6 --cav 1.6 --mdf trial.mf4   # open in CANape or asammdf
+"""
 
 
 def parse_height(text: str, wheel_radius_m: float) -> float:
@@ -34,6 +40,10 @@ def parse_height(text: str, wheel_radius_m: float) -> float:
 
 
 def add_arguments(parser) -> None:
+    import argparse
+
+    parser.epilog = EXAMPLES
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.add_argument("--ho", required=True, metavar="H",
                         help="obstacle height: metres, or a fraction of the wheel radius "
                         "with the suffix wr (e.g. 0.25wr)")
@@ -51,6 +61,10 @@ def add_arguments(parser) -> None:
                         help="draw the trial's curves (paper Figures 5-8)")
     parser.add_argument("--frames", default=None, metavar="DIR",
                         help="render snapshots before, at t1, t2 and t3 (paper Figure 1)")
+    parser.add_argument("--mdf", default=None, metavar="FILE.mf4",
+                        help="write the trial's time series as MDF4 (one channel per signal "
+                        "with its unit, the true step times, the factors and metrics in the "
+                        "header); needs asammdf (pip install 'surrogate[mdf]')")
 
 
 def _jsonable(row: dict) -> dict:
@@ -84,6 +98,11 @@ def _check_outputs(args) -> None:
         _check_dir(plot.parent, "--plot")
     if args.frames:
         _check_dir(Path(args.frames), "--frames")
+    if args.mdf is not None:
+        from surrogate.sim.mdf import check_mdf_path, require_asammdf
+
+        check_mdf_path(args.mdf, "--mdf")
+        require_asammdf("--mdf")
 
 
 def _check_dir(path, option: str) -> None:
@@ -110,6 +129,10 @@ def run(args) -> int:
         plot_trials([result], args.plot)
     if args.frames:
         render_frames(result, args.frames)
+    if args.mdf is not None:
+        from surrogate.sim.mdf import write_mdf
+
+        write_mdf(result.trajectory, args.mdf, row, option="--mdf")
     if args.json:
         sys.stdout.write(json.dumps(_jsonable(row)) + "\n")
     else:

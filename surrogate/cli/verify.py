@@ -42,6 +42,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="REPORT.csv",
                         help="write the per-point results (and REPORT.summary.json; the "
                         "runner's trials and store in REPORT_trials/)")
+    parser.add_argument("--mdf-points", type=int, default=d.mdf_points, metavar="N",
+                        help="with --out, write the closed-loop time series of the first N "
+                        "points, with the table and with the baseline, as MDF4 files in mdf/ "
+                        "beside REPORT.csv; needs asammdf (pip install 'surrogate[mdf]') "
+                        f"(default {d.mdf_points}: none)")
     parser.add_argument("--sil", action=argparse.BooleanOptionalAction, default=d.sil,
                         help="software in the loop: build the exported crossing_table.c with "
                         "the system C compiler ($CC, cc or gcc) and call it through ctypes at "
@@ -93,7 +98,8 @@ def run(args) -> int:
                          damper_time_constant_s=args.damper_time_constant_s,
                          sigma_ho_m=args.sigma_ho_m, sigma_vc_m_s=args.sigma_vc_m_s,
                          sweep_points=args.sweep_points, law_arm=args.law_arm,
-                         landing_sweep_points=args.landing_sweep_points)
+                         landing_sweep_points=args.landing_sweep_points,
+                         mdf_points=args.mdf_points)
     report = verify_closed_loop(args.table, opts, fits=args.fits, sim_config=args.sim_config,
                                 out=args.out, jobs=args.jobs, scheduler=args.scheduler,
                                 store=args.store, progress=False if args.quiet else None,

@@ -43,7 +43,9 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
     sim_config : SimConfig, str or Path, optional
         Simulator config or its TOML file (default: the built-in defaults).
     out : str or Path, optional
-        Write the per-point results and the summary there (:func:`verify_paths`).
+        Write the per-point results and the summary there (:func:`verify_paths`), and
+        with ``options.mdf_points`` the first points' MDF4 files in ``mdf/`` beside them
+        (:func:`surrogate.verify.mdf.write_point_mdfs`).
     simulate : callable, optional
         ``simulate(trial, config) -> row`` in place of the bundled simulator (run in
         this process, decisions from the true speed).
@@ -66,6 +68,8 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
     opts = options or VerifyOptions()
     if opts.points < 1:
         raise InputError(f"--points must be at least 1, got {opts.points}")
+    if opts.mdf_points > 0:
+        _check_mdf(out)
     check_seed(opts.seed, "--seed")
     if out is not None:
         if Path(out).suffix.lower() != ".csv":
@@ -109,7 +113,28 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
             from surrogate.verify import sweep_figure
 
             sweep_figure(report.sweep, sweep_path(out))
+        if opts.mdf_points > 0:
+            from surrogate.verify.core import _cav_max
+            from surrogate.verify.mdf import mdf_dir, write_point_mdfs
+
+            write_point_mdfs(table, sim_config, report.points, opts.mdf_points, opts.loop(),
+                             _cav_max(table), mdf_dir(out))
     return report
+
+
+def _check_mdf(out) -> None:
+    """MDF4 files need ``out`` (they go in ``mdf/`` beside it) and asammdf."""
+    if out is None:
+        raise InputError("--mdf-points needs --out: the MDF4 files are written in mdf/ beside "
+                         "the per-point results; pass --out REPORT.csv or --mdf-points 0")
+    from surrogate.sim.mdf import require_asammdf
+    from surrogate.verify.mdf import mdf_dir
+
+    require_asammdf("--mdf-points")
+    where = mdf_dir(out)
+    if where.exists() and not where.is_dir():
+        raise InputError(f"--mdf-points: {str(where)!r} is a file, where the MDF4 files' "
+                         "directory goes; move it or choose another --out")
 
 
 def sweep_path(out) -> Path:

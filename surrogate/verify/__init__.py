@@ -12,6 +12,7 @@
   law), its checks and the tip-over map; ``surrogate.verify.landing_sweep``: the
   landing on another drive and behind other IMU settings;
   ``surrogate.verify.traces``: pitch against time of a few points, simulated again;
+  ``surrogate.verify.mdf``: the first points' time series as MDF4 files;
 - ``surrogate.verify.scoring``: the table's scalarised objective;
 - ``surrogate.verify.intervals``: Wilson and bootstrap intervals;
 - ``surrogate.verify.plots``: the figures of the sweep, the tip-over maps, pitch
@@ -35,6 +36,7 @@ _LAZY = {
     "fallback_fraction": "landing",
     "tipover_map": "landing",
     "pitch_traces": "traces",
+    "write_point_mdfs": "mdf",
     "wilson_interval": "intervals",
     "sweep_figure": "plots",
     "tipover_maps": "plots",

@@ -54,6 +54,10 @@ sigma_vc_m_s=0.0)
                                                  "sigma of vc (m/s).", range=(0.0, 10.0))
     sweep_lag_s: tuple[float, ...] = spec((0.03, 0.1), doc="Damper lags of the sweep (s).",
                                           range=(0.0, 10.0))
+    mdf_points: int = spec(0, doc="Points (the first of the points) whose closed-loop time "
+                           "series, with the table and with the baseline, are written as MDF4 "
+                           "files in mdf/ beside the per-point results (0: none; needs "
+                           "asammdf).", range=(0, 10000))
     law_arm: bool = spec(True, doc="With a table that carries a flight law, also run the "
                          "baseline's decisions with the law (the law arm: what the law alone "
                          "does).")

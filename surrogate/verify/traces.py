@@ -4,7 +4,8 @@
 speed; :func:`pitch_traces` simulates each in closed loop with the table (its
 decisions and its flight law's Python twin) and with the baseline (maximum damping,
 hold speed, no law), through the same loop as the verification (no measurement
-noise), and returns the chassis pitch against time with the take-off and the landing.
+noise), and returns the chassis pitch against time with the take-off and the landing;
+:func:`closed_loop_trajectories` returns those runs' whole trajectories.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from surrogate.control import BaselineLookup, ControllerSpec, TableController, TableLookup
 
-__all__ = ["flying_points", "pitch_traces"]
+__all__ = ["flying_points", "pitch_traces", "closed_loop_trajectories"]
 
 
 def flying_points(points, n: int = 3) -> list[tuple[float, float]]:
@@ -51,7 +52,8 @@ def flying_points(points, n: int = 3) -> list[tuple[float, float]]:
     return out
 
 
-def _run(vc, ho, cfg, spec, lookup, law):
+def _trajectory(vc, ho, cfg, spec, lookup, law):
+    """The closed-loop trajectory of one point and its metrics."""
     from surrogate.sim import validate_trial
     from surrogate.sim.metrics import compute_metrics
     from surrogate.sim.stepper import run_trial
@@ -61,7 +63,10 @@ def _run(vc, ho, cfg, spec, lookup, law):
     ctrl = TableController(spec, lookup, cfg.drive, t.vc_m_s,
                            wheel_radius_m=cfg.vehicle.wheel_radius_m, **extra)
     traj = run_trial(t, cfg, controller=ctrl)
-    row = compute_metrics(traj)
+    return traj, compute_metrics(traj)
+
+
+def _pitch(traj, row):
     landing = row.get("landing_s", math.nan)
     air = row.get("airborne_s", math.nan)
     takeoff = landing - air if math.isfinite(air) and air > 0.0 else math.nan
@@ -71,6 +76,43 @@ def _run(vc, ho, cfg, spec, lookup, law):
             "tipped_over": bool(row.get("tipped_over")),
             "landing_pitch_deg": float(row.get("landing_pitch_deg", math.nan)),
             "status": row.get("status")}
+
+
+def closed_loop_trajectories(table, sim_config, points, detection_distance_m: float,
+                             damper_time_constant_s: float, cav_max_ns_mm: float) -> list[dict]:
+    """The closed-loop trajectory of each point with the table (and its law) and the baseline.
+
+    The arguments are those of :func:`pitch_traces`.
+
+    Returns
+    -------
+    list of dict
+        Per point: ``vc_m_s``, ``ho_m`` and ``arms`` (``table``, ``baseline``), each a
+        ``(Trajectory, metrics)`` pair.
+    """
+    import dataclasses
+
+    from surrogate.control.flight_meta import flight_law_of
+
+    cfg = sim_config
+    if getattr(cfg, "flight", None) is not None and cfg.flight.enabled:
+        cfg = dataclasses.replace(cfg, flight=dataclasses.replace(cfg.flight, enabled=False))
+    loop = dict(detection_distance_m=float(detection_distance_m),
+                damper_time_constant_s=float(damper_time_constant_s),
+                initial_cav_ns_mm=float(cav_max_ns_mm))
+    look = TableLookup(table)
+    has_law = table.meta.get("flight") is not None
+    out = []
+    for vc, ho in points:
+        arms = {
+            "table": _trajectory(vc, ho, cfg, ControllerSpec(
+                "in-process", "python", flight="python" if has_law else "", **loop), look,
+                flight_law_of(table)),
+            "baseline": _trajectory(vc, ho, cfg, ControllerSpec("baseline", "baseline", **loop),
+                                    BaselineLookup(cav_max_ns_mm), None),
+        }
+        out.append({"vc_m_s": float(vc), "ho_m": float(ho), "arms": arms})
+    return out
 
 
 def pitch_traces(table, sim_config, points, detection_distance_m: float,
@@ -93,26 +135,7 @@ def pitch_traces(table, sim_config, points, detection_distance_m: float,
         ``t_s``, ``pitch_deg`` (nose-up positive), ``takeoff_s``, ``landing_s`` (NaN
         without them), ``tipped_over``, ``landing_pitch_deg`` and ``status``.
     """
-    import dataclasses
-
-    from surrogate.control.flight_meta import flight_law_of
-
-    cfg = sim_config
-    if getattr(cfg, "flight", None) is not None and cfg.flight.enabled:
-        cfg = dataclasses.replace(cfg, flight=dataclasses.replace(cfg.flight, enabled=False))
-    loop = dict(detection_distance_m=float(detection_distance_m),
-                damper_time_constant_s=float(damper_time_constant_s),
-                initial_cav_ns_mm=float(cav_max_ns_mm))
-    look = TableLookup(table)
-    has_law = table.meta.get("flight") is not None
-    out = []
-    for vc, ho in points:
-        arms = {
-            "table": _run(vc, ho, cfg, ControllerSpec(
-                "in-process", "python", flight="python" if has_law else "", **loop), look,
-                flight_law_of(table)),
-            "baseline": _run(vc, ho, cfg, ControllerSpec("baseline", "baseline", **loop),
-                             BaselineLookup(cav_max_ns_mm), None),
-        }
-        out.append({"vc_m_s": float(vc), "ho_m": float(ho), "arms": arms})
-    return out
+    runs = closed_loop_trajectories(table, sim_config, points, detection_distance_m,
+                                    damper_time_constant_s, cav_max_ns_mm)
+    return [{**run, "arms": {arm: _pitch(*pair) for arm, pair in run["arms"].items()}}
+            for run in runs]
