@@ -196,7 +196,7 @@ def write_mdf(trajectory, path, metrics: dict | None = None, properties: dict | 
     path : str or Path
         The file to write (``.mf4``); its directory must exist.
     metrics : dict, optional
-        The trial's metrics (default: :func:`~surrogate.sim.metrics.compute_metrics`).
+        The trial's metrics (default: computed from the trajectory).
     properties : dict, optional
         More about the trial (say, the controller), kept as ``<tree name="trial">``.
     description : str, optional

@@ -45,7 +45,7 @@ def verify_closed_loop(table, options: VerifyOptions | None = None, *, fits=None
     out : str or Path, optional
         Write the per-point results and the summary there (:func:`verify_paths`), and
         with ``options.mdf_points`` the first points' MDF4 files in ``mdf/`` beside them
-        (:func:`surrogate.verify.mdf.write_point_mdfs`).
+        (``surrogate.verify.mdf.write_point_mdfs``).
     simulate : callable, optional
         ``simulate(trial, config) -> row`` in place of the bundled simulator (run in
         this process, decisions from the true speed).
