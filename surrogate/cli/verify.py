@@ -110,6 +110,11 @@ def run(args) -> int:
     if args.out:
         out, side = verify_paths(args.out)
         print(f"wrote {out} and {side.name}")
+        if args.mdf_points > 0:
+            from surrogate.verify.mdf import mdf_dir
+
+            print(f"wrote the MDF4 files of {min(args.mdf_points, len(report.points))} points "
+                  f"(table and baseline) in {mdf_dir(args.out)}")
     if args.fail_under is not None:
         line = report.gate_line(args.fail_under)
         if report.no_worse_fraction < args.fail_under:
