@@ -19,7 +19,7 @@ HERE = Path(__file__).resolve().parent
 def main() -> int:
     table = optimise_table(demo_fits(), OptimiseConfig())
     with tempfile.TemporaryDirectory() as d:
-        export_table(table, ["c"], d)
+        export_table(table, d, ["c"])
         exe = Path(d) / "bench_lookup"
         cmd = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I", d,
                str(HERE / "bench_lookup.c"), str(Path(d) / "crossing_table.c"), "-lm", "-o",

@@ -488,7 +488,7 @@ def test_every_export_writes_a_correct_file_or_refuses_in_one_line(table):
         for fmt in FORMATS:
             d = Path(tmp) / fmt
             try:
-                export_table(table, [fmt], d)
+                export_table(table, d, [fmt])
             except InputError as exc:
                 assert "\n" not in str(exc), str(exc)
                 assert not d.exists()

@@ -26,6 +26,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--elf", metavar="FIRMWARE.elf",
                         help="a2l: take the ECU addresses of the tables from this linked image "
                         "(default: addresses 0, to be filled in from the SYMBOL_LINKs)")
+    parser.add_argument("--target", choices=("host", "cortex-m4", "cortex-m0"),
+                        default=declared_default(ExportOptions, "target"),
+                        help=declared_help(ExportOptions, "target"))
     parser.add_argument("--fits", metavar="FITS.json",
                         help="mat: also write the fitted surfaces as MATLAB functions")
 
@@ -40,8 +43,8 @@ def run(args) -> int:
     for f in formats:
         if f not in FORMATS:
             raise InputError(f"--format must be one of {', '.join(FORMATS)}, got {f!r}")
-    options = ExportOptions(prefix=args.prefix, **({"formats": tuple(formats)} if formats
-                                                    else {}))
+    options = ExportOptions(prefix=args.prefix, target=args.target,
+                            **({"formats": tuple(formats)} if formats else {}))
     paths = write_exports(args.table, args.out, options, elf=args.elf, fits=args.fits)
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0

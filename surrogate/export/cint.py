@@ -17,8 +17,13 @@ bit for bit:
    ``u = floor(2**15 (x - bp[i]) / (bp[i+1] - bp[i]))`` in Q15;
 3. with the codes biased to ``c = q + 32768`` (unsigned), ``a = c00 (2**15
    - v) + c01 v``, ``b = c10 (2**15 - v) + c11 v`` (exact, below ``2**31``),
-   ``r = a (2**15 - u) + b u`` (exact, 64 bits, Q30), and the result is the
-   int16 code ``floor((r + 2**29) / 2**30) - 32768``;
+   ``r = a (2**15 - u) + b u`` (Q30, below ``2**46``), and the result is the
+   int16 code ``floor((r + 2**29) / 2**30) - 32768``. The C computes both
+   the fraction and the rounding exactly in 32-bit integers (the fraction by
+   a 16-step binary long division, the blend split into 15-bit halves), so
+   it calls no 64-bit division or multiplication routine
+   (``__aeabi_uldivmod``, ``__aeabi_ldivmod``, ``__aeabi_lmul``) on a
+   Cortex-M0, and takes the same steps for every input;
 4. the physical value is ``OFFSET + SCALE * code`` (the constants of
    :func:`~surrogate.export.interp.quantise`).
 
@@ -271,7 +276,8 @@ def _header(table, L: IntLayout, P: str, U: str) -> str:
  *   vc_q = round(vc_m_s * 2^{U}_INT_VC_FRAC_BITS)   ({L.vc_frac_bits} fractional bits)
  *   ho_q = round(ho_m * 2^{U}_INT_HO_FRAC_BITS)     ({L.ho_frac_bits} fractional bits)
  * Each input is clamped to its breakpoint range; fractions are Q15; the
- * bilinear interpolation is exact in 32/64-bit integers and rounded once.
+ * bilinear interpolation is exact in 32-bit integers and rounded once (no
+ * 64-bit division or multiplication routine; the same steps for any input).
  * Result: an int16 code q with
  *   c_AV (N s/mm) = {U}_CAV_INT_OFFSET + {U}_CAV_INT_SCALE * q
  *   tau (N m)     = {U}_TAU_INT_OFFSET + {U}_TAU_INT_SCALE * q
@@ -392,10 +398,35 @@ static uint32_t {P}_int_locate(const int32_t *bp, uint32_t n, int32_t x, uint32_
     return lo;
 }}
 
-/* Q15 fraction dx / w (0 <= dx <= w). */
+/* Q15 fraction floor(dx 2^15 / w) (0 <= dx <= w, 1 <= w < 2^31): restoring
+ * binary long division in 32 bits, the same 16 steps for every input (no
+ * 64-bit division routine, no data-dependent loop count). */
 static uint32_t {P}_int_frac(uint32_t dx, uint32_t w)
 {{
-    return (uint32_t)(((uint64_t)dx << {FRACTION_BITS}) / w);
+    uint32_t ge = (uint32_t)(dx >= w);
+    uint32_t q = ge;
+    uint32_t rem = dx - (w & (0u - ge)); /* rem < w */
+    uint32_t k;
+    for (k = 0u; k < {FRACTION_BITS}u; ++k) {{
+        rem <<= 1; /* rem < 2 w < 2^32 */
+        ge = (uint32_t)(rem >= w);
+        q = (q << 1) | ge;
+        rem -= w & (0u - ge);
+    }}
+    return q;
+}}
+
+/* The int16 code floor((a (2^15 - u) + b u + 2^29) / 2^30) - 32768 of the
+ * blend of a, b <= 65535 2^15 at u <= 2^15, in 32-bit integers: with a =
+ * 2^15 ah + al and b = 2^15 bh + bl (al, bl < 2^15), the blend is 2^15 hi +
+ * lo, hi = ah (2^15 - u) + bh u < 2^31 and lo = al (2^15 - u) + bl u < 2^30,
+ * and the code is floor((hi + floor((lo + 2^29) / 2^15)) / 2^15) - 32768. */
+static int16_t {P}_int_round(uint32_t a, uint32_t b, uint32_t u)
+{{
+    uint32_t hi = (a >> 15) * (32768u - u) + (b >> 15) * u;
+    uint32_t lo = (a & 32767u) * (32768u - u) + (b & 32767u) * u;
+    uint32_t s = hi + ((lo + (UINT32_C(1) << 29)) >> 15); /* < 2^31 + 2^16 */
+    return (int16_t)((int32_t)(s >> 15) - 32768);
 }}
 
 static int16_t {P}_int_bilinear(const int16_t z[{U}_INT_N_VC][{U}_INT_N_HO], int32_t vc_q,
@@ -414,8 +445,7 @@ static int16_t {P}_int_bilinear(const int16_t z[{U}_INT_N_VC][{U}_INT_N_HO], int
     uint32_t c11 = (uint32_t)((int32_t)z[i + 1u][j + 1u] + 32768);
     uint32_t a = c00 * (32768u - v) + c01 * v; /* < 2^31 */
     uint32_t b = c10 * (32768u - v) + c11 * v;
-    uint64_t r = (uint64_t)a * (32768u - u) + (uint64_t)b * u; /* Q30, < 2^46 */
-    return (int16_t)((int32_t)((r + (UINT64_C(1) << 29)) >> 30) - 32768);
+    return {P}_int_round(a, b, u);
 }}
 
 int16_t {P}_cav_int(int32_t vc_q, int32_t ho_q)

@@ -12,6 +12,7 @@ whitelisted identifier (:func:`surrogate.checks.safe_text`).
 
 from __future__ import annotations
 
+from os import PathLike
 from pathlib import Path
 
 import surrogate.export.a2l as a2l
@@ -66,9 +67,13 @@ def write_dcm(table, out: Path, prefix: str = "crossing") -> list[Path]:
     return _write("dcm", table, out, prefix)
 
 
-def export_table(table, formats, out_dir, prefix: str = "crossing", *, addresses=None,
+def export_table(table, out_dir, formats, prefix: str = "crossing", *, addresses=None,
                  fits=None) -> list[Path]:
     """Write ``table`` in every format of ``formats`` into ``out_dir`` (created if needed).
+
+    The arguments come in the order of
+    :func:`~surrogate.stages.export.write_exports`: the table, where to
+    write, then what to write.
 
     ``addresses`` (symbol -> ECU address, e.g. from :func:`~surrogate.export.a2l.elf_addresses`)
     fills the A2L's addresses; ``fits`` adds the fitted surfaces as MATLAB
@@ -82,10 +87,14 @@ def export_table(table, formats, out_dir, prefix: str = "crossing", *, addresses
     >>> cfg = OptimiseConfig(grid=GridConfig(vc_m_s=(3.0, 9.0, 15.0), ho_pct_wr=(25.0, 100.0)))
     >>> table = optimise_table(demo_fits(), cfg)
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     sorted(p.name for p in export_table(table, ["json", "c"], d))
+    ...     sorted(p.name for p in export_table(table, d, ["json", "c"]))
     ['crossing_table.c', 'crossing_table.h', 'crossing_table.json']
     """
-    formats = list(formats)
+    if not isinstance(out_dir, (str, PathLike)):
+        raise InputError(f"export_table takes (table, out_dir, formats): out_dir must be a "
+                         f"folder path, got {type(out_dir).__name__} {out_dir!r}; pass the "
+                         "folder before the formats")
+    formats = [formats] if isinstance(formats, str) else list(formats)
     for f in formats:
         if f not in FORMAT_FILES:
             raise InputError(f"export format must be one of {', '.join(FORMATS)}, got {f!r}")

@@ -15,7 +15,7 @@ A study names its run directory and gives one table per stage::
     [flight]                        # the landing law: enabled, tuned on crossings
     [fit]                           # surrogate fit options
     [optimise]                      # the optimiser config (as for surrogate optimise --config)
-    [export]                        # formats and symbol prefix
+    [export]                        # formats, symbol prefix, build target
     [verify]                        # closed-loop verification: surrogate.verify.VerifyOptions
     [report]                        # the trial drawn in the manner of Figures 5-8
 

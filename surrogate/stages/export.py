@@ -8,6 +8,7 @@ from pathlib import Path
 from surrogate._typedconfig import ConfigMapping, check_fields, spec
 from surrogate.errors import InputError
 from surrogate.export import FORMATS
+from surrogate.export.target import TARGETS
 
 __all__ = ["ExportOptions", "write_exports"]
 
@@ -21,10 +22,17 @@ class ExportOptions(ConfigMapping):
                                         "surfaces when fits are given).", choices=FORMATS)
     prefix: str = spec("crossing", doc="Prefix of the C and DCM files and of their "
                                        "symbols.")
+    target: str | None = spec(None, doc="Compile the C exports for this target (host, "
+                                        "cortex-m4 or cortex-m0) into an image in the export "
+                                        "folder whose symbols give the A2L's addresses; "
+                                        "none: no build.")
 
     def __post_init__(self):
         object.__setattr__(self, "formats", tuple(dict.fromkeys(self.formats)))
         check_fields(self)
+        if self.target is not None and self.target not in TARGETS:
+            raise InputError(f"[export] target must be one of {', '.join(TARGETS)}, got "
+                             f"{self.target!r}; pick one or leave target out")
 
 
 def write_exports(table, out_dir, options: ExportOptions | None = None, *, elf=None,
@@ -40,7 +48,8 @@ def write_exports(table, out_dir, options: ExportOptions | None = None, *, elf=N
     options : ExportOptions, optional
         Formats and prefix (default: csv, json, c and dcm, prefix ``crossing``).
     elf : str or Path, optional
-        Linked firmware image whose symbols give the A2L's ECU addresses.
+        Linked firmware image whose symbols give the A2L's ECU addresses
+        (with ``options.target``, the image built here gives them instead).
     fits : FitSet-like, str or Path, optional
         Fits (or their JSON) whose surfaces the ``mat`` export writes as
         MATLAB functions.
@@ -48,14 +57,16 @@ def write_exports(table, out_dir, options: ExportOptions | None = None, *, elf=N
     Returns
     -------
     list of Path
-        The files written, in the order of the formats.
+        The files written, in the order of the formats, then the image built
+        for ``options.target`` (:func:`~surrogate.export.target.image_name`).
 
     Raises
     ------
     InputError
         Unknown format, a table that cannot be exported, ``elf`` without the
         a2l format or ``fits`` without mat, an output file that is one of the
-        inputs: before any file is written.
+        inputs, a target without its compiler or without a C format, a
+        target with ``elf``: before any file is written.
     """
     from surrogate.export import export_table
 
@@ -73,6 +84,9 @@ def write_exports(table, out_dir, options: ExportOptions | None = None, *, elf=N
         inputs["table metadata"] = Path(table).with_suffix(".meta.json")
         table = read_table(table)
     addresses = None
+    if elf is not None and opts.target is not None:
+        raise InputError(f"--elf and [export] target = {opts.target!r} both give the A2L's "
+                         "addresses; pass one of them")
     if elf is not None:
         from surrogate.export.a2l import elf_addresses
 
@@ -81,9 +95,48 @@ def write_exports(table, out_dir, options: ExportOptions | None = None, *, elf=N
         from surrogate.optimise import load_fits
 
         fits = load_fits(fits)
+    image = None
+    if opts.target is not None:
+        image, addresses = _build_image(table, opts)
     _refuse_inputs(table, out_dir, opts, inputs, addresses=addresses, fits=fits)
-    return export_table(table, dict.fromkeys(opts.formats), out_dir, prefix=opts.prefix,
-                        addresses=addresses, fits=fits)
+    paths = export_table(table, out_dir, dict.fromkeys(opts.formats), prefix=opts.prefix,
+                         addresses=addresses, fits=fits)
+    if image is not None:
+        from surrogate._atomic import write_set
+        from surrogate.export.target import image_name
+
+        paths += write_set({Path(out_dir) / image_name(opts.target, opts.prefix): image})
+    return paths
+
+
+def _build_image(table, opts: ExportOptions):
+    """The image of the table's C exports built for ``opts.target``, and its symbols (a2l only)."""
+    import tempfile
+
+    from surrogate.crossing_table import check_table
+    from surrogate.export import FORMAT_FILES
+    from surrogate.export.target import build_target, target_compiler
+
+    target_compiler(opts.target)  # no compiler: say so before building anything
+    c_formats = [f for f in opts.formats if f in ("c", "cint")]
+    if not c_formats:
+        raise InputError(f"[export] target = {opts.target!r} compiles the C exports, but the "
+                         f"formats ({', '.join(opts.formats)}) hold neither c nor cint; add "
+                         "c or cint, or leave target out")
+    check_table(table)
+    sources = {}
+    for f in c_formats:
+        sources.update(FORMAT_FILES[f](table, opts.prefix))
+    image = build_target(opts.target, sources, opts.prefix)
+    if "a2l" not in opts.formats:
+        return image, None
+    from surrogate.export.a2l import elf_addresses
+    from surrogate.export.target import image_name
+
+    with tempfile.TemporaryDirectory(prefix="surrogate-image-") as d:
+        path = Path(d, image_name(opts.target, opts.prefix))
+        path.write_bytes(image)
+        return image, elf_addresses(path)
 
 
 def _refuse_inputs(table, out_dir, opts: ExportOptions, inputs: dict, **kwargs) -> None:

@@ -63,7 +63,7 @@ def firmware(paper_table, tmp_path_factory):
     """The float and integer exports linked for a Cortex-M4: ELF, symbol table, declarations."""
     require_tool("arm-none-eabi-gcc")
     d = tmp_path_factory.mktemp("fw")
-    export_table(paper_table, ["c", "cint"], d)
+    export_table(paper_table, d, ["c", "cint"])
     (d / "entry.c").write_text(ENTRY)
     elf = d / "fw.elf"
     cmd = ["arm-none-eabi-gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2",

@@ -1,5 +1,6 @@
 """The C export compiles cleanly, runs clean under sanitizers and matches the reference."""
 
+import re
 import shutil
 import subprocess
 
@@ -62,7 +63,7 @@ def _points(table, n=10000, seed=0):
 
 
 def _build(table, tmp_path, prefix, extra):
-    export_table(table, ["c"], tmp_path, prefix=prefix)
+    export_table(table, tmp_path, ["c"], prefix=prefix)
     (tmp_path / "harness.c").write_text(HARNESS.replace("PREFIX", prefix))
     exe = tmp_path / "harness"
     cmd = ["gcc", *FLAGS, *extra, "-O2", "-I", str(tmp_path), str(tmp_path / "harness.c"),
@@ -109,7 +110,7 @@ def test_c_export_matches_reference(paper_table, tmp_path, extra):
 
 
 def test_header_states_fixed_point_error(paper_table, tmp_path):
-    export_table(paper_table, ["c"], tmp_path)
+    export_table(paper_table, tmp_path, ["c"])
     h = (tmp_path / "crossing_table.h").read_text()
     assert "CROSSING_CAV_FIXED_MAX_ERROR" in h and "CROSSING_TAU_FIXED_MAX_ERROR" in h
     assert "float crossing_cav(float vc_m_s, float ho_m);" in h
@@ -120,5 +121,19 @@ def test_prefix_must_be_identifier(paper_table, tmp_path):
     from surrogate.errors import InputError
 
     with pytest.raises(InputError, match="prefix"):
-        export_table(paper_table, ["c"], tmp_path / "x", prefix="9bad-name")
+        export_table(paper_table, tmp_path / "x", ["c"], prefix="9bad-name")
     assert not (tmp_path / "x").exists()
+
+
+def test_every_lookup_takes_speed_then_height(paper_table):
+    """Every C lookup takes ``(vc_m_s, ho_m)`` (integer: ``(vc_q, ho_q)``) in that order."""
+    from surrogate.export import FORMAT_FILES
+
+    protos = []
+    for fmt in ("c", "cint"):
+        for name, text in FORMAT_FILES[fmt](paper_table, "crossing").items():
+            if name.endswith(".h"):
+                protos += re.findall(r"^\w[\w ]* crossing_\w+\(([^)]*)\);", text, re.M)
+    assert len(protos) == 8, protos
+    for args in protos:
+        assert re.fullmatch(r"(float|int32_t) vc_(m_s|q), (float|int32_t) ho_(m|q)", args), args

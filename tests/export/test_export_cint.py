@@ -111,7 +111,7 @@ def _build_host(tmp_path, extra):
                          ids=["plain", "fast-math", "asan-ubsan", "ofast-asan-ubsan"])
 def test_c_matches_the_reference_bit_for_bit(paper_table, layout, tmp_path, extra):
     require_tool("gcc")
-    export_table(paper_table, ["cint"], tmp_path)
+    export_table(paper_table, tmp_path, ["cint"])
     exe = _build_host(tmp_path, extra)
     L = layout
     vc, ho = _points(L, seed=2)
@@ -133,7 +133,7 @@ def test_c_matches_the_reference_bit_for_bit(paper_table, layout, tmp_path, extr
 def test_host_build_without_float_registers(paper_table, tmp_path):
     """-mgeneral-regs-only rejects any float or double operation in the source."""
     require_tool("gcc")
-    export_table(paper_table, ["cint"], tmp_path)
+    export_table(paper_table, tmp_path, ["cint"])
     r = subprocess.run(["gcc", *FLAGS, "-mgeneral-regs-only", "-c",
                         str(tmp_path / "crossing_table_int.c"), "-o", str(tmp_path / "q.o")],
                        capture_output=True, text=True)
@@ -156,19 +156,19 @@ def _arm_link(tmp_path, entry, sources):
 
 def test_cortex_m0_links_no_soft_float_routine(paper_table, tmp_path):
     require_tool("arm-none-eabi-gcc")
-    export_table(paper_table, ["c", "cint"], tmp_path)
+    export_table(paper_table, tmp_path, ["c", "cint"])
     syms = _arm_link(tmp_path, ENTRY, ["crossing_table_int.c"])
     assert {"crossing_cav_int", "crossing_tau_int", "crossing_policy_int"} <= syms
     assert not sorted(s for s in syms if SOFT_FLOAT.search(s)), syms
     # the check can fail: the float lookups of crossing_table.c do pull them in
     (tmp_path / "float").mkdir()
-    export_table(paper_table, ["c"], tmp_path / "float")
+    export_table(paper_table, tmp_path / "float", ["c"])
     fsyms = _arm_link(tmp_path / "float", FLOAT_ENTRY, ["crossing_table.c"])
     assert sorted(s for s in fsyms if SOFT_FLOAT.search(s)), fsyms
 
 
 def test_header_states_the_scaling_and_bound(paper_table, layout, tmp_path):
-    export_table(paper_table, ["cint"], tmp_path)
+    export_table(paper_table, tmp_path, ["cint"])
     h = (tmp_path / "crossing_table_int.h").read_text()
     assert f"#define CROSSING_INT_VC_FRAC_BITS {layout.vc_frac_bits}" in h
     assert f"#define CROSSING_CAV_INT_MAX_ERROR {layout.cav_bound_ns_mm:.6g}" in h
@@ -188,3 +188,55 @@ def test_breakpoints_that_collapse_in_fixed_point_are_refused(paper_table):
     bad = CrossingTable(frame, vc, t.ho_m, t.meta)
     with pytest.raises(InputError, match="vc_m_s breakpoints"):
         int_layout(bad)
+
+
+PARTS_HARNESS = r"""
+#include <stdio.h>
+#include "crossing_table_int.c"
+int main(void)
+{
+    uint32_t in[4];
+    while (fread(in, sizeof(uint32_t), 4, stdin) == 4) {
+        int32_t out[2];
+        out[0] = (int32_t)crossing_int_frac(in[0], in[1]);
+        out[1] = crossing_int_round(in[2], in[3], out[0]);
+        if (fwrite(out, sizeof(int32_t), 2, stdout) != 2) {
+            return 1;
+        }
+    }
+    return 0;
+}
+"""
+
+
+def test_32_bit_fraction_and_rounding_equal_the_wide_arithmetic(paper_table, tmp_path):
+    """The long division and the split blend of the C against the exact 64-bit formulas of
+    ``lookup_int`` over their whole domain's corners and at random."""
+    require_tool("gcc")
+    export_table(paper_table, tmp_path, ["cint"])
+    (tmp_path / "parts.c").write_text(PARTS_HARNESS)
+    exe = tmp_path / "parts"
+    r = subprocess.run(["gcc", *FLAGS, *SAN, "-Wno-unused-function", "-I", str(tmp_path),
+                        str(tmp_path / "parts.c"), "-o", str(exe)], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    rng = np.random.default_rng(7)
+    n = 200000
+    w = np.concatenate([[1, 1, 2, 2**31 - 1, 2**31 - 1, 2**31 - 2, 3, 2**30],
+                        rng.integers(1, 2**31, n // 2), rng.integers(1, 2**16, n // 2)])
+    dx = np.concatenate([[0, 1, 1, 2**31 - 1, 2**31 - 2, 0, 2, 2**30 - 1],
+                         (rng.random(n) * (w[8:] + 1)).astype(np.int64)])
+    dx = np.minimum(dx, w)
+    top = 65535 * 2**15  # the blend's rows: biased codes (<= 65535) times weights (sum 2**15)
+    ab = rng.integers(0, top + 1, (w.size, 2))
+    ab[:8] = [[0, 0], [top, top], [top, 0], [0, top], [32768, 32767], [1, top], [top, 1],
+              [2**30, 2**30 - 1]]
+    data = np.stack([dx, w, ab[:, 0], ab[:, 1]], axis=1).astype(np.uint32).tobytes()
+    r = subprocess.run([str(exe)], input=data, capture_output=True)
+    assert r.returncode == 0 and r.stderr == b"", r.stderr.decode()
+    out = np.frombuffer(r.stdout, dtype=np.int32).reshape(-1, 2).astype(np.int64)
+    u = (dx << 15) // w
+    assert np.array_equal(out[:, 0], u)
+    assert u.min() == 0 and u.max() == 2**15  # both ends of the fraction were reached
+    blend = ab[:, 0] * (2**15 - u) + ab[:, 1] * u
+    assert np.array_equal(out[:, 1], ((blend + 2**29) >> 30) - 32768)

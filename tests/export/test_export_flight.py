@@ -142,7 +142,7 @@ def _twin(law, seq):
 
 def _build(table, d, extra=()):
     gcc = require_tool("gcc")
-    export_table(table, ["c"], d)
+    export_table(table, d, ["c"])
     (d / "harness.c").write_text(HARNESS)
     exe = d / "harness"
     r = subprocess.run([gcc, *FLAGS, *extra, "-I", str(d), str(d / "harness.c"),
@@ -193,7 +193,7 @@ def test_fast_math_keeps_the_torque_finite_and_within_the_limits(tmp_path):
 
 def test_header_declares_the_interface_and_documents_it(tmp_path):
     table = _table(FlightLawParams())
-    export_table(table, ["c"], tmp_path, prefix="ecu")
+    export_table(table, tmp_path, ["c"], prefix="ecu")
     h = (tmp_path / "ecu_table.h").read_text()
     assert "} ecu_flight_state;" in h
     assert "void ecu_flight_reset(ecu_flight_state *s);" in h
@@ -223,7 +223,7 @@ DOUBLE_HELPER = re.compile(r"\b(__aeabi_d\w*|__aeabi_[fil]2d|__\w+df[0-9]?)\b")
 
 def test_cortex_m4f_build_pulls_in_no_double_helper(tmp_path):
     cc = require_tool("arm-none-eabi-gcc")
-    export_table(_table(FlightLawParams()), ["c"], tmp_path)
+    export_table(_table(FlightLawParams()), tmp_path, ["c"])
     (tmp_path / "entry.c").write_text(
         '#include "crossing_table.h"\nvolatile float in_f = 0.1f;\nvolatile float sink;\n'
         "static crossing_flight_state st;\nvoid harness_entry(void) {\n    float t;\n"
@@ -258,7 +258,7 @@ def _expected(table):
 
 def test_csv_and_json_carry_the_parameters(law_table, tmp_path):
     vals, units = _expected(law_table)
-    export_table(law_table, ["csv", "json"], tmp_path)
+    export_table(law_table, tmp_path, ["csv", "json"])
     rows = (tmp_path / "crossing_flight.csv").read_text().splitlines()
     assert rows[0] == "name,value,unit"
     got = {r.split(",")[0]: (float(r.split(",")[1]), r.split(",")[2]) for r in rows[1:]}
@@ -269,7 +269,7 @@ def test_csv_and_json_carry_the_parameters(law_table, tmp_path):
 
 def test_dcm_carries_the_parameters(law_table, tmp_path):
     vals, units = _expected(law_table)
-    export_table(law_table, ["dcm"], tmp_path, prefix="xing")
+    export_table(law_table, tmp_path, ["dcm"], prefix="xing")
     got, name = {}, None
     for line in (tmp_path / "xing_table.dcm").read_text().splitlines():
         tok = line.split()
@@ -289,7 +289,7 @@ def test_a2l_describes_the_parameters(law_table, tmp_path):
 
     logging.getLogger("pya2l").setLevel(logging.WARNING)
     vals, units = _expected(law_table)
-    export_table(law_table, ["a2l"], tmp_path)
+    export_table(law_table, tmp_path, ["a2l"])
     db = A2LParser().parse(str(tmp_path / "crossing_table.a2l"), in_memory=True)
     for k in vals:
         c = Characteristic(db.session, f"crossing_flight_{k}")
@@ -301,7 +301,7 @@ def test_a2l_describes_the_parameters(law_table, tmp_path):
 
 def test_mat_carries_the_parameters_and_octave_reads_them(law_table, tmp_path):
     vals, units = _expected(law_table)
-    export_table(law_table, ["mat"], tmp_path)
+    export_table(law_table, tmp_path, ["mat"])
     m = loadmat(tmp_path / "crossing_table.mat", squeeze_me=True)
     fl, fu = m["flight_law"].item(), m["flight_law_units"].item()
     names = m["flight_law"].dtype.names
@@ -318,7 +318,7 @@ def test_mat_carries_the_parameters_and_octave_reads_them(law_table, tmp_path):
 
 
 def test_integer_export_states_why_it_has_no_law(law_table, tmp_path):
-    export_table(law_table, ["cint"], tmp_path)
+    export_table(law_table, tmp_path, ["cint"])
     h = (tmp_path / "crossing_table_int.h").read_text()
     assert "Flight law: not in this integer-only export" in h
     assert "crossing_flight_step" in h
@@ -329,7 +329,7 @@ def test_integer_export_states_why_it_has_no_law(law_table, tmp_path):
 
 
 def test_the_c_constants_are_the_twins(law_table, tmp_path):
-    export_table(law_table, ["c"], tmp_path)
+    export_table(law_table, tmp_path, ["c"])
     c = (tmp_path / "crossing_table.c").read_text()
     k = flight_law_of(law_table).constants
     for name in ("kp", "kd", "neg_kw", "slope", "takeoff2", "neg_brake"):
@@ -341,7 +341,7 @@ def test_a2l_takes_the_parameters_addresses_from_the_firmware(law_table, tmp_pat
     from surrogate.export.a2l import a2l_text, elf_addresses
 
     cc = require_tool("arm-none-eabi-gcc")
-    export_table(law_table, ["c", "cint"], tmp_path)
+    export_table(law_table, tmp_path, ["c", "cint"])
     (tmp_path / "entry.c").write_text(
         '#include "crossing_table.h"\n#include "crossing_table_int.h"\n'
         "volatile float sink;\nvolatile int32_t sink_q;\n"

@@ -13,7 +13,7 @@ from surrogate.optimise import demo_fits, read_table
 
 
 def test_json_has_schema_breakpoints_units_provenance(paper_table, tmp_path):
-    export_table(paper_table, ["json"], tmp_path)
+    export_table(paper_table, tmp_path, ["json"])
     d = json.loads((tmp_path / "crossing_table.json").read_text())
     assert d["schema_version"] == JSON_SCHEMA_VERSION
     assert d["breakpoints"]["vc_m_s"] == paper_table.vc_m_s.tolist()
@@ -49,7 +49,7 @@ def _parse_dcm(text):
 
 
 def test_dcm_maps_read_back(paper_table, tmp_path):
-    export_table(paper_table, ["dcm"], tmp_path, prefix="xing")
+    export_table(paper_table, tmp_path, ["dcm"], prefix="xing")
     text = (tmp_path / "xing_table.dcm").read_text()
     assert "KONSERVIERUNG_FORMAT 2.0" in text
     maps = _parse_dcm(text)
@@ -69,7 +69,7 @@ def test_dcm_maps_read_back(paper_table, tmp_path):
 
 
 def test_csv_matrices(paper_table, tmp_path):
-    export_table(paper_table, ["csv"], tmp_path)
+    export_table(paper_table, tmp_path, ["csv"])
     rows = (tmp_path / "crossing_cav.csv").read_text().strip().splitlines()
     ho = [float(v) for v in rows[0].split(",")[1:]]
     assert np.allclose(ho, paper_table.ho_m)
@@ -171,3 +171,20 @@ def test_cli_bad_toml_key(tmp_path, capsys):
     assert main(["optimise", str(fits), "--out", str(tmp_path / "t.csv"), "--config",
                  str(cfg)]) == 2
     assert "unknown key 'grid.vc'" in capsys.readouterr().err
+
+
+def test_export_table_takes_the_folder_before_the_formats(paper_table, tmp_path):
+    """``export_table(table, out_dir, formats)``, the order of ``write_exports``."""
+    import inspect
+
+    from surrogate.stages import write_exports
+
+    names = list(inspect.signature(export_table).parameters)[:3]
+    assert names == ["table", "out_dir", "formats"]
+    assert list(inspect.signature(write_exports).parameters)[:2] == names[:2]
+    assert [p.name for p in export_table(paper_table, tmp_path, "json")] == \
+        ["crossing_table.json"]
+    with pytest.raises(InputError, match=r"export_table takes \(table, out_dir, formats\): "
+                                         r"out_dir must be a folder path, got list"):
+        export_table(paper_table, ["json"], tmp_path / "o")
+    assert not (tmp_path / "o").exists()

@@ -67,7 +67,7 @@ def test_library_export_refuses_out_of_range_table(small_table, tmp_path):
         grid=GridConfig(vc_m_s=(3.0, 9.0, 15.0), ho_pct_wr=(25.0, 100.0))))
     bad.frame.loc[0, "cav_ns_mm"] = -5.0
     with pytest.raises(InputError, match="damper range"):
-        export_table(bad, ["c"], tmp_path / "o")
+        export_table(bad, tmp_path / "o", ["c"])
     assert not (tmp_path / "o").exists()
 
 
@@ -279,7 +279,7 @@ def _link(tmp_path, table, name, *flags, cc="arm-none-eabi-gcc", entry=None):
 
     cc = require_tool(cc)
     d = tmp_path / f"{name}.src"
-    export_table(table, ["c", "cint"], d)
+    export_table(table, d, ["c", "cint"])
     (d / "entry.c").write_text(entry or (
         '#include "crossing_table.h"\n#include "crossing_table_int.h"\n'
         "volatile float in_f = 10.0f;\nvolatile float sink_f;\nvolatile int32_t sink_q;\n"

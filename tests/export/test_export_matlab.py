@@ -38,7 +38,7 @@ def _octave(cwd, script):
 
 
 def test_mat_holds_the_table_and_is_deterministic(paper_table, tmp_path):
-    export_table(paper_table, ["mat"], tmp_path)
+    export_table(paper_table, tmp_path, ["mat"])
     m = loadmat(tmp_path / "crossing_table.mat", squeeze_me=True)
     t = paper_table
     assert np.array_equal(m["vc_bp_m_s"], t.vc_m_s) and np.array_equal(m["ho_bp_m"], t.ho_m)
@@ -51,7 +51,7 @@ def test_mat_holds_the_table_and_is_deterministic(paper_table, tmp_path):
 
 def test_octave_reproduces_the_lookup(paper_table, tmp_path):
     t = paper_table
-    export_table(t, ["mat"], tmp_path)
+    export_table(t, tmp_path, ["mat"])
     rng = np.random.default_rng(5)
     n = 1000
     vc = rng.uniform(t.vc_m_s[0] - 2, t.vc_m_s[-1] + 2, n)
@@ -81,7 +81,7 @@ def test_octave_reproduces_the_lookup(paper_table, tmp_path):
 @pytest.mark.parametrize("which", ["paper", "tau"])
 def test_octave_surface_functions_equal_the_predictions(paper_table, tmp_path, which):
     fits = demo_fits() if which == "paper" else _tau_fits()
-    export_table(paper_table, ["mat"], tmp_path, fits=fits)
+    export_table(paper_table, tmp_path, ["mat"], fits=fits)
     lv = fits.ho_levels_m
     hs = [lv[0], 0.5 * (lv[0] + lv[1]), lv[1], 0.3 * lv[-2] + 0.7 * lv[-1], lv[-1]]
     rng = np.random.default_rng(7)
@@ -116,7 +116,7 @@ def test_octave_surface_functions_equal_the_predictions(paper_table, tmp_path, w
 
 
 def test_octave_refuses_a_height_outside_the_fits(paper_table, tmp_path):
-    export_table(paper_table, ["mat"], tmp_path, fits=demo_fits())
+    export_table(paper_table, tmp_path, ["mat"], fits=demo_fits())
     octave = require_tool("octave-cli")
     r = subprocess.run([octave, "--norc", "--quiet", "--eval",
                         "crossing_cdwo_s(9, 1, 0.5)"], cwd=tmp_path, capture_output=True,
@@ -126,7 +126,7 @@ def test_octave_refuses_a_height_outside_the_fits(paper_table, tmp_path):
 
 def test_bad_prefix_is_refused(paper_table, tmp_path):
     with pytest.raises(InputError, match="prefix"):
-        export_table(paper_table, ["mat"], tmp_path / "x", prefix="1x")
+        export_table(paper_table, tmp_path / "x", ["mat"], prefix="1x")
     assert not (tmp_path / "x").exists()
 
 

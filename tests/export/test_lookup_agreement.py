@@ -103,7 +103,7 @@ def _compile(workdir: Path, source: Path) -> ctypes.CDLL:
 
 def _float_c(table, workdir):
     """``crossing_cav``, ``crossing_tau``, ``crossing_policy`` of the compiled float C."""
-    export_table(table, ["c"], workdir)
+    export_table(table, workdir, ["c"])
     lib = _compile(workdir, workdir / "crossing_table.c")
     fns = [getattr(lib, f"crossing_{n}") for n in ("cav", "tau", "policy")]
     for fn, ret in zip(fns, (ctypes.c_float, ctypes.c_float, ctypes.c_int), strict=True):
@@ -139,7 +139,7 @@ def _int_c(table, workdir):
 def _matlab(table, workdir):
     """``[cav, tau, policy] = crossing_lookup(S, vc, ho)`` in GNU Octave."""
     octave = require_tool("octave-cli")
-    export_table(table, ["mat"], workdir)
+    export_table(table, workdir, ["mat"])
 
     def evaluate(vc, ho):
         savemat(workdir / "pts.mat", {"vc": np.asarray(vc, float)[:, None],

@@ -230,7 +230,7 @@ int main(void)
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
 def test_c_policy_agrees_with_the_python_lookup(main_table, tmp_path):
     t = main_table
-    export_table(t, ["c"], tmp_path)
+    export_table(t, tmp_path, ["c"])
     (tmp_path / "harness.c").write_text(HARNESS)
     exe = tmp_path / "harness"
     r = subprocess.run(["gcc", *FLAGS, "-O2", "-I", str(tmp_path), str(tmp_path / "harness.c"),
@@ -267,7 +267,7 @@ def test_c_policy_agrees_with_the_python_lookup(main_table, tmp_path):
 def test_exports_carry_the_policy(main_table, tmp_path):
     import json
 
-    export_table(main_table, ["csv", "json", "dcm"], tmp_path)
+    export_table(main_table, tmp_path, ["csv", "json", "dcm"])
     codes = policy_codes(main_table)
     rows = (tmp_path / "crossing_policy.csv").read_text().strip().splitlines()
     got = np.array([[int(x) for x in r.split(",")[1:]] for r in rows[1:]])
