@@ -1,6 +1,6 @@
 """The C exports compiled for a target: a linked image whose symbols give the A2L's addresses.
 
-:data:`TARGETS` names the targets and the compiler and flags of each:
+``TARGETS`` names the targets and the compiler and flags of each:
 
 - ``host``: the host's C compiler (``$CC``, else ``cc``, else ``gcc``), a
   shared object ``<prefix>_host.so`` (``-O2 -shared -fPIC``), e.g. for
