@@ -100,8 +100,12 @@ def test_every_feasible_cell_has_an_optimised_policy(main_table, main_fits, main
 
 def test_policy_choice_is_optimal_against_random_settings(main_fits, main_config):
     """With |pitch rate| alone as objective no admissible random setting of either policy
-    beats the table's (up to the search grid), once every predicted gain is taken."""
+    beats the table's (up to the search grid), once every predicted gain is taken. The pitch
+    rate is the one the optimiser minimises (the ballistic one when the fits have it)."""
     from surrogate._typedconfig import replace
+    from surrogate.optimise.policy import pitch_metric
+
+    pm = pitch_metric(main_fits)
 
     cfg = replace(main_config, method=replace(main_config.method, weights=(0.0, 1.0, 0.0)),
                   grid=replace(main_config.grid, vc_m_s=(4.0, 8.0, 12.0),
@@ -111,7 +115,7 @@ def test_policy_choice_is_optimal_against_random_settings(main_fits, main_config
     rng = np.random.default_rng(0)
     n_checked = 0
     for _, r in table.frame[table.frame.feasible].iterrows():
-        best = abs(r.pitch_rate_t2_rad_s)
+        best = abs(r[pm])
         A = rng.uniform(0.4, 6.4, 400)
         T = rng.uniform(0.0, main_fits.design_box["tau_nm"][1], 400)
         for pol, X in (("constant", np.column_stack([np.full(400, r.vc_m_s), A, T])),
@@ -119,7 +123,7 @@ def test_policy_choice_is_optimal_against_random_settings(main_fits, main_config
             ok = _admissible(main_fits, cfg, r.ho_m, X, pol)
             if ok.any():
                 suffix = "@tau" if pol == "constant" else ""
-                p = np.abs(main_fits.predict("pitch_rate_t2_rad_s" + suffix, r.ho_m, X[ok]))
+                p = np.abs(main_fits.predict(pm + suffix, r.ho_m, X[ok]))
                 assert p.min() >= best - 0.05 * max(best, 1.0), (r.to_dict(), pol, p.min())
                 n_checked += 1
     assert n_checked >= 5
