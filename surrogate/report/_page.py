@@ -1,4 +1,9 @@
-"""``report.html``: the page, its sections in order."""
+"""``report.html``: the verdict first, the contents, the sections, the folded appendix.
+
+The page is the Jinja2 template ``templates/report.html.j2``; the sections'
+bodies come from the modules beside this one. Every figure is embedded, so the
+page is one file that works offline.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +14,9 @@ from pathlib import Path
 
 from surrogate._atomic import write_text
 from surrogate.report import _fits, _landing, _sections
-from surrogate.report._markup import CSS, csv_table, flatten, fmt, table
+from surrogate.report._markup import CSS, fmt, table
+
+TEMPLATES = Path(__file__).with_name("templates")
 
 
 @dataclass(frozen=True)
@@ -24,15 +31,54 @@ class _Run:
         return self.run_dir.joinpath(*parts)
 
 
-def _fit_parts(ctx) -> list[str]:
+@dataclass(frozen=True)
+class Section:
+    """One section of the page: its anchor, title, body (HTML) and whether it is folded."""
+
+    id: str
+    title: str
+    body: str
+    folded: bool = False
+    summary: str = ""
+
+
+def _fit_body(ctx) -> str:
     fits = ctx.path("fit", "fits.json")
-    return ["<h2>Response surfaces (Figure 9)</h2>",
-            _fits.surface_figures(ctx),
-            "<h3>Model selection</h3>", _fits.selection_table(fits),
-            "<h3>Between heights: leave-one-height-out</h3>", _fits.between_heights_table(fits),
-            "<h3>Crossing and tip-over classifiers</h3>", _fits.outcome_table(fits),
-            "<h3>Coefficients per obstacle height (paper notation)</h3>",
-            _fits.coefficient_tables(fits)]
+    return "\n".join([_fits.surface_figures(ctx),
+                      "<h3>Model selection</h3>", _fits.selection_table(fits),
+                      "<h3>Between heights: leave-one-height-out</h3>",
+                      _fits.between_heights_table(fits),
+                      "<h3>Crossing and tip-over classifiers</h3>", _fits.outcome_table(fits)])
+
+
+def _summary_tables(data: dict) -> str:
+    """The closed-loop summary's prediction errors and noise/lag sweep, labelled."""
+    from surrogate.report._labels import human
+    from surrogate.report._verdict import pct
+
+    out = []
+    err = data.get("prediction_error") or {}
+    if err:
+        rows = [[html.escape(human(k)), f"{fmt(e['mean'])} [{fmt(e['lo'])}, {fmt(e['hi'])}]",
+                 fmt(e["mean_abs"]), pct(e["rel_mean_abs"], e["rel_mean_abs_lo"],
+                                         e["rel_mean_abs_hi"]), str(e["n"])]
+                for k, e in err.items()]
+        out += ["<h3>Prediction error of the surrogates at the verification points</h3>",
+                table(["metric", "mean error (simulated − predicted) [95 %]", "mean |error|",
+                       "mean relative |error|", "n"], rows)]
+    sweep = data.get("sweep") or []
+    if sweep:
+        rows = [[str(r["level"]), html.escape(str(r["kind"])), str(r["n"]),
+                 fmt(1e3 * r["sigma_ho_m"]), fmt(r["sigma_vc_m_s"]),
+                 fmt(1e3 * r["damper_time_constant_s"]),
+                 pct(r["no_worse"], r["no_worse_lo"], r["no_worse_hi"]),
+                 f"{fmt(r['improvement_score'])} [{fmt(r['improvement_score_lo'])}, "
+                 f"{fmt(r['improvement_score_hi'])}]"] for r in sweep]
+        out += ["<h3>Against measurement noise and damper lag</h3>",
+                table(["level", "kind", "points", "σ hO (mm)", "σ vc (m/s)",
+                       "damper lag (ms)", "no worse than the baseline",
+                       "improvement of the score"], rows)]
+    return "\n".join(out)
 
 
 def _verify_parts(ctx) -> list[str]:
@@ -41,16 +87,65 @@ def _verify_parts(ctx) -> list[str]:
     if summary.is_file():
         data = json.loads(summary.read_text())
         landing = _landing.landing_parts(ctx, data)
-        flat = flatten({k: v for k, v in data.items() if k != "landing"})
-        text = table(["summary", "value"], [[html.escape(k), fmt(v)] for k, v in flat])
-    return ["<h2>Closed-loop verification</h2>", *landing,
+        text = _summary_tables(data)
+    return [*landing,
             "<p>Each point is simulated in closed loop with the table (c_AV at its "
             "maximum until the obstacle is detected, then the table's c_AV and torque "
             "policy from the measured hO and vc, the damper following with a "
             "first-order lag) and with the paper's baseline (maximum damping, "
             "hold-speed torque). Intervals are 95 %: Wilson for fractions, bootstrap "
-            "for means.</p>", text, _sections.closed_loop_figures(ctx),
-            csv_table(ctx.path("verify", "verify.csv"))]
+            "for means.</p>", _sections.closed_loop_figures(ctx), text]
+
+
+def _verdict(ctx) -> dict:
+    import pandas as pd
+
+    from surrogate.paper import CAV_MAX_NS_MM
+    from surrogate.report._verdict import verdict
+
+    sp, pp = ctx.path("verify", "verify.summary.json"), ctx.path("verify", "verify.csv")
+    tp = ctx.path("optimise", "table.csv")
+    frame = pd.read_csv(tp) if tp.is_file() else None
+    if not sp.is_file():
+        from surrogate.report._verdict import fallback_counts
+
+        return {"gate": None, "lead": [], "gains": [], "safety": [],
+                "fallback": fallback_counts(frame) if frame is not None else None}
+    summary = json.loads(sp.read_text())
+    points = pd.read_csv(pp) if pp.is_file() else None
+    cav_max = CAV_MAX_NS_MM
+    if points is not None and "cav_baseline_ns_mm" in points and len(points):
+        cav_max = float(points["cav_baseline_ns_mm"].iloc[0])
+    return verdict(summary, points, frame, cav_max)
+
+
+def _sections_of(ctx) -> list[Section]:
+    s = ctx.study
+    out = [Section("table", "The optimal table", _sections.table_figures(ctx))]
+    if s.verify.points > 0:
+        out.append(Section("verification", "Closed-loop verification",
+                           "\n".join(_verify_parts(ctx))))
+    out += [Section("surfaces", "Response surfaces (Figure 9)", _fit_body(ctx)),
+            Section("trials", f"Trials in the manner of Figures 5–8 (hO = "
+                              f"{s.report.trial_ho_wr:g} wr, vc = {s.report.trial_vc_m_s:g} "
+                              "m/s)", _sections.trial_figure(ctx)),
+            Section("trends", "The paper's trends beside our data",
+                    _sections.trends_table(ctx.path("doe", "dataset.csv")))]
+    if s.doe.heldout:
+        out.append(Section("validation", "Validation on the held-out set",
+                           _sections.labelled_csv(ctx.path("fit", "validation.csv"))))
+    out += [Section("coefficients", "Coefficients per obstacle height (paper notation)",
+                    _fits.coefficient_tables(ctx.path("fit", "fits.json")), folded=True,
+                    summary="Every fit's coefficients with their 95 % intervals"),
+            Section("table-rows", "Every cell of the table",
+                    _sections.labelled_csv(ctx.path("optimise", "table.csv"), limit=2000),
+                    folded=True, summary="The rows of table.csv, labelled")]
+    if s.verify.points > 0:
+        out.append(Section("points", "Every verification point",
+                           _sections.labelled_csv(ctx.path("verify", "verify.csv"),
+                                                  limit=2000),
+                           folded=True, summary="The rows of verify.csv, labelled"))
+    return out
 
 
 def render_report(study, run_dir) -> Path:
@@ -69,30 +164,18 @@ def render_report(study, run_dir) -> Path:
     Path
         The report file.
     """
+    import jinja2
+    from markupsafe import Markup
+
     from surrogate import __version__
 
     ctx = _Run(study, Path(run_dir))
-    s = study
-    name = html.escape(s.study.name)
-    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{name}"
-             f"</title><style>{CSS}</style></head><body>",
-             f"<h1>Study {html.escape(s.study.name)}</h1>",
-             f"<p>{html.escape(s.study.description)}</p>",
-             f"<p>surrogate {html.escape(__version__)}; resolved configuration in "
-             "<code>config/study.toml</code>; stage inputs, outputs and timings in "
-             "<code>manifest.json</code>.</p>",
-             f"<h2>Trials in the manner of Figures 5–8 (hO = {s.report.trial_ho_wr:g} wr, "
-             f"vc = {s.report.trial_vc_m_s:g} m/s)</h2>", _sections.trial_figure(ctx),
-             "<h2>The paper's trends beside our data</h2>",
-             _sections.trends_table(ctx.path("doe", "dataset.csv")),
-             *_fit_parts(ctx)]
-    if s.doe.heldout:
-        parts += ["<h3>Validation on the held-out set</h3>",
-                  csv_table(ctx.path("fit", "validation.csv"))]
-    parts += ["<h2>Optimal tables</h2>",
-              _sections.table_figures(ctx),
-              csv_table(ctx.path("optimise", "table.csv"), limit=40)]
-    if s.verify.points > 0:
-        parts += _verify_parts(ctx)
-    parts.append("</body></html>")
-    return write_text(ctx.path("report.html"), "\n".join(parts))
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True,
+                             undefined=jinja2.StrictUndefined)
+    sections = [Section(x.id, x.title, Markup(x.body), x.folded,
+                        x.summary) for x in _sections_of(ctx)]
+    page = env.get_template("report.html.j2").render(
+        name=study.study.name, description=study.study.description, version=__version__,
+        css=Markup(CSS), v=_verdict(ctx), sections=sections)
+    return write_text(ctx.path("report.html"), page)
+
