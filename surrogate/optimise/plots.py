@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 
 from surrogate._plotting import readable
 from surrogate.optimise.methods import objective_ranges
-from surrogate.optimise.pareto import epsilon_front
+from surrogate.optimise.pareto import epsilon_front, nondominated
 
 __all__ = ["table_heatmaps", "pareto_cells", "pareto_choices", "pareto_fronts",
            "write_figures"]
@@ -163,15 +163,6 @@ def choice_status(choice: dict) -> str:
     return f"fallback ({why})"
 
 
-def _nondominated(P: np.ndarray) -> np.ndarray:
-    """The rows of ``P`` (objectives to minimise) that no other row dominates."""
-    keep = np.ones(len(P), bool)
-    for k in range(len(P)):
-        dom = np.all(P <= P[k], axis=1) & np.any(P < P[k], axis=1)
-        keep[k] = not dom.any()
-    return keep
-
-
 def _policy_set(fits, config, vc: float, ho: float):
     """The admissible points of both policies at a cell of a policy table (every
     constraint, the tip-over and crossing classifiers and the grip included), their
@@ -193,7 +184,7 @@ def _policy_set(fits, config, vc: float, ho: float):
     if P.size == 0:
         return P
     obj = P[:, :3] * np.array([1.0, 1.0, -1.0])
-    return P[_nondominated(obj)]
+    return P[nondominated(obj)]
 
 
 def _front_set(fits, config, vc: float, ho: float):

@@ -6,6 +6,7 @@ import html
 import json
 from pathlib import Path
 
+from surrogate.report._labels import human, human_value
 from surrogate.report._markup import figure, file_figure, fmt, table
 
 
@@ -24,7 +25,8 @@ def coefficient_tables(fits_path: Path) -> str:
         stats = ", ".join(f"{label} = {fmt(e.get(key, nan))}" for label, key in (
             ("R²", "rsquare"), ("adj. R²", "adjrsquare"), ("RMSE", "rmse"),
             ("CV RMSE", "cv_rmse"), ("LOO RMSE", "loo_rmse")))
-        head = (f"{html.escape(str(e.get('metric')))} at hO = {1e3 * e.get('ho_m', nan):.2f} mm"
+        metric = html.escape(human(str(e.get("metric"))))
+        head = (f"{metric} at hO = {1e3 * e.get('ho_m', nan):.2f} mm"
                 f" — {html.escape(str(e.get('model')))}, n = {e.get('n')}, {stats}")
         rows = [[html.escape(str(n)), fmt(c, 6), fmt(a, 4), fmt(b, 4)]
                 for n, c, a, b in zip(names, coefs, lo, hi, strict=False)]
@@ -46,7 +48,16 @@ def selection_table(fits_path: Path) -> str:
     if not sel:
         return ""
     header = list(sel[0].keys())
-    return table(header, [[fmt(r.get(k)) for k in header] for r in sel], left=2)
+
+    def cell(k, v):
+        if k == "metric":
+            return html.escape(human(str(v)))
+        if isinstance(v, bool) or v is None:
+            return html.escape(human_value(v)) if v is not None else fmt(v)
+        return fmt(v)
+
+    return table([human(k) for k in header], [[cell(k, r.get(k)) for k in header]
+                                              for r in sel], left=2)
 
 
 def outcome_table(fits_path: Path) -> str:
@@ -56,7 +67,7 @@ def outcome_table(fits_path: Path) -> str:
     rows = json.loads(fits_path.read_text()).get("outcomes") or []
     if not rows:
         return ""
-    body = [[html.escape(str(r.get("outcome"))), html.escape(str(r.get("policy"))),
+    body = [[html.escape(human_value(r.get("outcome"))), html.escape(human_value(r.get("policy"))),
              fmt(1e3 * r.get("ho_m", float("nan"))), html.escape(str(r.get("kind"))),
              fmt(r.get("n")), fmt(r.get("n_positive")), fmt(r.get("cv_log_loss")),
              fmt(r.get("cv_brier"))] for r in rows]
@@ -75,7 +86,7 @@ def between_heights_table(fits_path: Path) -> str:
     rows = info.get("loho") or []
     if not rows:
         return ""
-    body = [[html.escape(str(r.get("metric"))), fmt(1e3 * r.get("ho_m", float("nan"))),
+    body = [[html.escape(human(str(r.get("metric")))), fmt(1e3 * r.get("ho_m", float("nan"))),
              fmt(r.get("rmse")), fmt(r.get("fit_rmse")), fmt(r.get("n"))] for r in rows]
     return (f"<p>Scheme: {html.escape(str(info.get('scheme')))}. Each inner height is left out, "
             "predicted from its neighbours and compared with its trials.</p>"
@@ -86,7 +97,7 @@ def between_heights_table(fits_path: Path) -> str:
 def surface_figures(ctx) -> str:
     """Per-height fits of every metric from ``fits.json`` and the dataset, parity, residuals."""
 
-    from surrogate._plotting import label, png
+    from surrogate._plotting import png
     from surrogate.doe import read_dataset
     from surrogate.sim import SimConfig
     from surrogate.surfaces.fitset import FitSet
@@ -100,7 +111,7 @@ def surface_figures(ctx) -> str:
     wr = SimConfig.from_dict(ctx.study.simulator).vehicle.wheel_radius_m
     parts = []
     for metric in fs.metrics:
-        name = label(metric)
+        name = human(metric)
         fig = surfaces_by_height(fs, df, metric, wheel_radius_m=wr)
         parts.append(figure(
             png(fig), f"{name} against speed, one panel per obstacle height",

@@ -32,7 +32,10 @@ LABELS = {
     "max_abs_pitch_deg": "largest |pitch| (deg)", "airborne_s": "airborne (s)",
     "speed_loss_m_s": "speed loss (m/s)", "no_worse": "no worse than the baseline",
     "improvement_score": "improvement of the score",
-    "ballistic_pitch_rate_rad_s": "ballistic pitch rate (rad/s)",
+    "pitch_rate_ballistic_rad_s": "ballistic pitch rate (rad/s)",
+    "best": "best model", "best_cv_rmse": "CV RMSE of the best model",
+    "reference": "reference model", "reference_cv_rmse": "CV RMSE of the reference model",
+    "reference_is_best": "the reference is the best",
     "apogee_m": "apogee (m)", "tau_max_applied_nm": "largest τ applied (N m)",
     "n": "n", "metric": "metric", "model": "model", "rmse": "RMSE",
 }
