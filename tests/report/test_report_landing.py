@@ -70,7 +70,7 @@ def run_dir(tmp_path, monkeypatch):
 def test_the_verify_section_leads_with_the_landing_verdict(run_dir):
     text = "\n".join(_page._verify_parts(_Ctx(run_dir)))
     heads = [h for h in re.findall(r"<h[23]>(.*?)</h[23]>", text)]
-    assert heads[:5] == ["Closed-loop verification", "Landing on the wheels: the verdict",
+    assert heads[:4] == ["Landing on the wheels: the verdict",
                          "Tip-over over speed and height", "Pitch against time",
                          "The landing against the drive and the sensors"]
     assert text.index("Landing verdict") < text.index("Each point is simulated")
@@ -93,8 +93,28 @@ def test_the_verify_section_leads_with_the_landing_verdict(run_dir):
     summary = json.loads((run_dir / "verify" / "verify.summary.json").read_text())
     assert [r["kind"] for r in summary["landing"]["sweep"]][:3] == [
         "nominal", "no_load_speed", "no_load_speed"]
-    # the flattened summary leaves the landing to its own tables
-    assert "landing · arms" not in text
+    # no flattened keys: the summary is shown in labelled tables
+    assert " · " not in text
+
+
+def test_the_verdict_with_a_law_is_the_landing_checks(run_dir):
+    import pandas as pd
+
+    from surrogate.report._verdict import verdict
+
+    summary = json.loads((run_dir / "verify" / "verify.summary.json").read_text())
+    v = verdict(summary, pd.read_csv(run_dir / "verify" / "verify.csv"),
+                pd.read_csv(run_dir / "optimise" / "table.csv"), 6.4)
+    assert v["gate"]["pass"] is summary["landing"]["pass"]
+    assert [c["check"] for c in v["gate"]["lines"]] == [
+        c["check"] for c in summary["landing"]["checks"]]
+    assert "flight law" in v["gate"]["rule"]
+    assert [r[0] for r in v["safety"]][:3] == ["tip-over rate", "crossing rate",
+                                             "travel-overrun rate"]
+    # the stand-in tips over above 14 m/s with the law, above 10 without
+    t = summary["rates"]["tipped_over"]["table"]["fraction"]
+    assert v["safety"][0][1].startswith(f"{100 * t:.1f} %")
+    assert v["lead"] and "verification points" in v["lead"][-1]
 
 
 def test_a_table_without_a_law_has_no_landing_part(tmp_path):
