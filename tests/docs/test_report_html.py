@@ -26,3 +26,24 @@ def test_missing_values_show_as_a_dash(quick_report):
     cells = re.findall(r"<td[^>]*>(.*?)</td>", quick_report.read_text())
     assert cells
     assert not [c for c in cells if c.strip() in ("None", "nan", "NaN", "–")]
+
+
+def test_the_verdict_comes_first_and_the_coefficients_last_folded(quick_report):
+    text = quick_report.read_text()
+    sections = re.findall(r'<section id="([^"]+)"', text)
+    assert sections[0] == "verdict"
+    assert text.index('<section id="verdict"') < text.index('<nav id="contents"') \
+        < text.index(f'<section id="{sections[1]}"')
+    assert re.search(r"<h2>Verdict: <span class=\"\w+\">(pass|FAIL)</span></h2>", text)
+    coefficients = text[text.index('<section id="coefficients"'):]
+    assert coefficients.index("<details>") < coefficients.index("<h4>")
+    for s in sections:
+        assert f'href="#{s}"' in text
+
+
+def test_no_dotted_key_or_repr_in_the_text(quick_report):
+    words = re.sub(r"<[^>]+>", " ", re.sub(r"<style>.*?</style>", "", quick_report.read_text(),
+                                           flags=re.S))
+    for bad in (" · ", "{'", "[{", "delta_ec_j", "pitch_rate_t2_rad_s", "no_worse",
+                "mean_improvement", "tipped_over", "cav_ns_mm"):
+        assert bad not in words, bad
