@@ -25,10 +25,20 @@ from surrogate._plotting import readable
 from surrogate.optimise.methods import objective_ranges
 from surrogate.optimise.pareto import epsilon_front, nondominated
 
-__all__ = ["table_heatmaps", "pareto_cells", "pareto_choices", "pareto_fronts",
-           "write_figures"]
+__all__ = ["BINDING_WORDS", "table_heatmaps", "pareto_cells", "pareto_choices",
+           "choice_status", "pareto_fronts", "write_figures"]
 
 log = logging.getLogger(__name__)
+
+#: The binding constraints and fallback reasons of a table's cells in words.
+BINDING_WORDS = {
+    "none": "none", "cav_min": "c_AV at its minimum", "cav_max": "c_AV at its maximum",
+    "dxw": "wheel travel limit", "p_tip": "P(tip-over)", "p_cross": "P(cross)",
+    "baseline": "kept the baseline", "grip": "grip", "tau_max": "τ at its maximum",
+    "tau_max_grip": "τ at the grip's maximum", "tau_min": "τ at its minimum",
+    "tau": "torque range", "extrapolated": "beyond the speeds of the trials",
+    "constant": "constant τ", "hold-speed": "hold speed",
+}
 
 #: Most cells of a heatmap whose values are printed in them.
 ANNOTATED_CELLS_MAX = 900
@@ -155,10 +165,13 @@ def pareto_choices(table, cells) -> list[dict]:
 
 def choice_status(choice: dict) -> str:
     """The panel title's words for a choice: chosen (binding constraints) or fallback (why)."""
+    def words(key):
+        return BINDING_WORDS.get(key.strip(), key.strip())
+
     if choice["feasible"]:
-        binding = choice["binding"].replace(";", ", ")
-        return f"chosen, {choice['torque_policy']}; binding: {binding}"
-    why = ", ".join(r.split(":")[0].strip() for r in choice["reason"].split(";")
+        binding = ", ".join(words(b) for b in choice["binding"].split(";"))
+        return f"chosen, {words(choice['torque_policy'])}; binding: {binding}"
+    why = ", ".join(words(r.split(":")[0]) for r in choice["reason"].split(";")
                     if ":" in r) or "no admissible setting"
     return f"fallback ({why})"
 
@@ -230,8 +243,8 @@ def pareto_fronts(fits, config, cells, table=None, points: int = 9) -> Figure:
             fig.colorbar(sc, ax=ax2, label="c_AV (Ns/mm)")
         else:
             for ax in (ax1, ax2):
-                ax.text(0.5, 0.5, "no admissible setting", transform=ax.transAxes,
-                        ha="center", va="center", fontsize=9)
+                ax.text(0.5, 0.92, "no admissible setting", transform=ax.transAxes,
+                        ha="center", va="top", fontsize=9)
         if choice is not None:
             ax1.scatter([choice["delta_ec_j"]], [choice["abs_pitch_rate_t2_rad_s"]],
                         marker="*", s=160, color="red", label="the table's choice")

@@ -52,6 +52,12 @@ VALUES = {
 }
 
 
+def _binding_words() -> dict:
+    from surrogate.optimise.plots import BINDING_WORDS
+
+    return BINDING_WORDS
+
+
 def human(key: str) -> str:
     """The label of a column or key, with its unit (the key itself if unknown).
 
@@ -82,4 +88,4 @@ def human_value(value) -> str:
     text = str(value)
     if ";" in text:
         return ", ".join(human_value(v) for v in text.split(";"))
-    return VALUES.get(text, text)
+    return VALUES.get(text, _binding_words().get(text, text))

@@ -88,4 +88,16 @@ def test_each_pareto_panel_stars_the_tables_choice_with_its_status(table):
             assert "chosen" in title and "binding" in title
             assert "no feasible" not in title and "fallback" not in title
         else:
-            assert "fallback (dxw)" in title
+            assert "fallback (wheel travel limit)" in title
+
+
+def test_a_panels_status_is_in_words():
+    from surrogate.optimise.plots import choice_status
+
+    chosen = {"feasible": True, "binding": "p_tip;grip", "torque_policy": "constant",
+              "reason": ""}
+    assert choice_status(chosen) == "chosen, constant τ; binding: P(tip-over), grip"
+    fallback = {"feasible": False, "binding": "none", "torque_policy": "hold-speed",
+                "reason": "no admissible setting: P(tip) fails; extrapolated: beyond"}
+    assert choice_status(fallback) == ("fallback (no admissible setting, beyond the speeds "
+                                       "of the trials)")
