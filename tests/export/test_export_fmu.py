@@ -28,7 +28,7 @@ def law_table():
 
 
 def _export(table, d, prefix="crossing"):
-    (path,) = export_table(table, ["fmu"], d, prefix=prefix)
+    (path,) = export_table(table, d, ["fmu"], prefix=prefix)
     assert path == Path(d) / f"{prefix}.fmu"
     return path
 
@@ -185,14 +185,14 @@ def test_the_guid_follows_the_table(paper_table, law_table, tmp_path):
 def test_no_compiler_is_one_line(paper_table, tmp_path, monkeypatch):
     monkeypatch.setattr(fmu_mod, "find_compiler", lambda: None)
     with pytest.raises(InputError, match=r"needs a C compiler .*set CC$"):
-        export_table(paper_table, ["fmu"], tmp_path / "out")
+        export_table(paper_table, tmp_path / "out", ["fmu"])
     assert not (tmp_path / "out").exists()
 
 
 def test_a_broken_compiler_is_one_line(paper_table, tmp_path, monkeypatch):
     monkeypatch.setenv("CC", "false")
     with pytest.raises(InputError, match=r"did not compile with .*false \(exit 1"):
-        export_table(paper_table, ["fmu"], tmp_path / "out")
+        export_table(paper_table, tmp_path / "out", ["fmu"])
 
 
 def test_the_command_line_writes_it_and_refuses_in_one_line(law_table, tmp_path, capsys,
