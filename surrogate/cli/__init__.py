@@ -1,7 +1,10 @@
 """Command-line interface: ``surrogate SUBCOMMAND ...``.
 
 Each subcommand lives in a module of this package that defines ``NAME``,
-``HELP``, ``ORDER``, ``add_arguments(parser)`` and ``run(args) -> int``. The
+``HELP``, ``ORDER``, ``add_arguments(parser)`` and ``run(args) -> int``. Every
+subcommand has ``--quiet`` (declared here, worded alike); a module that sets
+``OWN_QUIET = True`` honours it itself, the others' standard output is dropped.
+Every ``--help`` ends with an example (:mod:`surrogate.cli._examples`). The
 CLI parses, calls the library (the stage functions of :mod:`surrogate.stages`),
 prints, and turns :class:`surrogate.errors.InputError` into a one-line message
 and exit code 2. Nothing else in the package imports it.
@@ -14,12 +17,17 @@ The subcommand modules import the library inside their functions, and
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import pkgutil
 import re
 import sys
+import textwrap
 
 from surrogate import __version__
+from surrogate.cli._args import add_quiet
+from surrogate.cli._examples import epilog
 from surrogate.errors import InputError
 
 __all__ = ["main", "build_parser"]
@@ -70,12 +78,15 @@ def build_parser(*, lazy: bool = False) -> argparse.ArgumentParser:
                                 action=_LazySubParsers)
     sub.required = True
     for mod in _subcommand_modules():
-        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=textwrap.fill(mod.HELP, 79),
+                           epilog=epilog(mod.NAME),
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        add_quiet(p)
         if lazy:
             sub.pending[mod.NAME] = mod.add_arguments
         else:
             mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        p.set_defaults(_run=mod.run, _own_quiet=getattr(mod, "OWN_QUIET", False))
     return parser
 
 
@@ -117,8 +128,6 @@ def _check_path_options(args) -> None:
 
 
 def _silence_stdout() -> None:
-    import os
-
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
@@ -135,6 +144,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     try:
         _check_path_options(args)
+        if args.quiet and not args._own_quiet:
+            with open(os.devnull, "w") as devnull, contextlib.redirect_stdout(devnull):
+                return int(args._run(args) or 0)
         return int(args._run(args) or 0)
     except InputError as exc:
         sys.stderr.write(f"surrogate: error: {exc}\n")

@@ -10,7 +10,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-__all__ = ["positive_int", "declared", "declared_default", "declared_help"]
+__all__ = ["positive_int", "declared", "declared_default", "declared_help", "add_quiet",
+           "add_jobs", "add_scheduler", "QUIET_HELP"]
+
+#: The help of ``--quiet``, the same for every subcommand.
+QUIET_HELP = ("no progress bars and no summary on stdout; files, warnings and errors as "
+              "without it (default: progress bars when stderr is a terminal)")
 
 
 def positive_int(text: str) -> int:
@@ -73,3 +78,31 @@ def declared_help(cls, name: str, *, doc: str | None = None, default: bool = Tru
     if default and value is not None:
         text += f" (default {_shown(value)})"
     return text.replace("%", "%%")
+
+
+def add_quiet(parser: argparse.ArgumentParser) -> None:
+    """Declare ``--quiet``/``-q`` (:data:`QUIET_HELP`)."""
+    parser.add_argument("--quiet", "-q", action="store_true", help=QUIET_HELP)
+
+
+def add_jobs(parser: argparse.ArgumentParser, *, type=positive_int, default=None,
+             more: str = "") -> None:
+    """Declare ``--jobs N``, worded as :class:`~surrogate.stages.DoeOptions` declares it,
+    with ``more`` (what a missing option means here) and the cores of this machine."""
+    import os
+
+    from surrogate.stages.doe import DoeOptions
+
+    parser.add_argument("--jobs", type=type, default=default, metavar="N",
+                        help=declared_help(DoeOptions, "jobs") + more
+                        + f"; {os.cpu_count()} cores here")
+
+
+def add_scheduler(parser: argparse.ArgumentParser, *, default=None, more: str = "") -> None:
+    """Declare ``--scheduler ADDRESS``, worded as :class:`~surrogate.stages.DoeOptions`
+    declares it, with ``more``."""
+    from surrogate.stages.doe import DoeOptions
+
+    parser.add_argument("--scheduler", default=default, metavar="ADDRESS",
+                        help=declared_help(DoeOptions, "scheduler") + more
+                        + "; needs pip install 'surrogate[dask]'")

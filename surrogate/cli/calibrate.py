@@ -8,7 +8,7 @@ import os
 import shlex
 from pathlib import Path
 
-from surrogate.cli._args import positive_int
+from surrogate.cli._args import add_jobs, add_scheduler, positive_int
 
 NAME = "calibrate"
 HELP = ("Fit the unpublished vehicle parameters, within their plausible ranges, to a CSV of "
@@ -52,10 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--run-dir", metavar="DIR", default=None,
                         help="with --statements: the study's output folder (default: its "
                         "run_dir; the sensitivity run's trials there are reused)")
-    parser.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                        help=f"worker processes (default: one per core, {os.cpu_count()} here)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                        help="with --statements: run the trials on a Dask cluster")
+    add_jobs(parser)
+    add_scheduler(parser, more=" (with --statements)")
 
 
 def _check_out(path: str | None, suffix: str, flag: str) -> None:

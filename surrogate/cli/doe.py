@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import os
 
-from surrogate.cli._args import declared_default, declared_help, positive_int
+from surrogate.cli._args import add_jobs, add_scheduler, declared_default, declared_help
 
 NAME = "doe"
 HELP = ("Run a design of experiments (the paper's Table 1 or a design file) on local "
         "processes or a Dask cluster; resumable, writes a dataset CSV with provenance.")
 ORDER = 20
+OWN_QUIET = True  # --quiet: no progress bar, no summary line
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,14 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out", required=True, metavar="FILE",
         help="dataset CSV to write; its provenance goes to FILE with suffix .json",
     )
-    parser.add_argument(
-        "--jobs", type=positive_int, default=declared_default(DoeOptions, "jobs"), metavar="N",
-        help=declared_help(DoeOptions, "jobs") + f"; {os.cpu_count()} cores here",
-    )
-    parser.add_argument(
-        "--scheduler", metavar="ADDRESS", default=declared_default(DoeOptions, "scheduler"),
-        help=declared_help(DoeOptions, "scheduler") + "; needs pip install 'surrogate[dask]'",
-    )
+    add_jobs(parser, default=declared_default(DoeOptions, "jobs"))
+    add_scheduler(parser, default=declared_default(DoeOptions, "scheduler"))
     parser.add_argument(
         "--store", metavar="FILE", default=None,
         help="SQLite trial store, where finished trials are kept between runs "
@@ -59,9 +53,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--dry-run", action="store_true",
         help="check the design and the output, print the plan, run nothing",
     )
-    parser.add_argument("--quiet", "-q", action="store_true",
-                        help="no progress bar, no summary (default: a progress bar when "
-                        "stderr is a terminal)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -146,7 +146,10 @@ def run(args: argparse.Namespace) -> int:
                          normalize=args.normalize, select=args.select, gp=args.gp,
                          **({"nonnegative": tuple(args.nonnegative)} if args.nonnegative
                             else {}))
-    fs = fit_dataset(args.data, options, out=args.out, figures=args.figures)
+    from surrogate.pipeline._activity import activity
+
+    with activity("fit", enabled=False if args.quiet else None):
+        fs = fit_dataset(args.data, options, out=args.out, figures=args.figures)
     if args.coefficients:
         print(format_table(_mm(fs.coefficient_table()), [
             ("metric", "metric", "s"), ("ho_mm", "hO mm", ".2f"), ("name", "name", "s"),

@@ -214,13 +214,16 @@ def run(args) -> int:
         raise InputError("--out TABLE.csv is required for a table; to study one cell give one "
                          "--vc and one --ho")
     check_out(args.out)  # before the options: a wrong output is the first thing reported
-    table = optimise_fits(args.fits, build_config(args), out=args.out, figures=args.figures)
+    from surrogate.pipeline._activity import activity
+
+    with activity("optimise", enabled=False if args.quiet else None):
+        table = optimise_fits(args.fits, build_config(args), out=args.out, figures=args.figures)
     csv_path, meta_path = table_paths(args.out)
     m = table.meta
     print(f"wrote {csv_path} ({m['n_cells']} cells, {m['n_infeasible']} infeasible, "
           f"{m['elapsed_s']:.2f} s) and {meta_path.name}")
-    if m.get("tau_rule"):
-        print(f"no torque factor in the fits: {m['tau_rule']}")
+    if m.get("hold_speed"):
+        print(m["hold_speed"])
     if m.get("smoothing"):
         sm = m["smoothing"]
         print(f"smoothing gave up {sm['objective_given_up_total']:.4g} of the scalarised "

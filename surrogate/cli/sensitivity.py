@@ -3,33 +3,27 @@
 from __future__ import annotations
 
 import argparse
-import os
 import shlex
 
-from surrogate.cli._args import positive_int
+from surrogate.cli._args import add_jobs, add_scheduler
 
 NAME = "sensitivity"
 HELP = ("Global sensitivity (Morris, Sobol') of the metrics and of the paper's statements to "
         "the unpublished vehicle parameters, each sampled vehicle run as a resumable DoE "
         "campaign; writes indices, trend robustness, figures and report.html.")
 ORDER = 70
+OWN_QUIET = True  # --quiet: no progress bar, no summary
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("study", metavar="STUDY", help="sensitivity study TOML "
                         "(e.g. studies/sensitivity.toml)")
-    parser.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                        help=f"worker processes of the local pool (default: one per core, "
-                        f"{os.cpu_count()} here)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                        help="run the trials on a Dask cluster: scheduler address "
-                        "(tcp://host:port) or scheduler file")
+    add_jobs(parser)
+    add_scheduler(parser)
     parser.add_argument("--run-dir", metavar="DIR", default=None,
                         help="output folder (default: the study's run_dir)")
     parser.add_argument("--dry-run", action="store_true",
                         help="check the study and print its cost, run nothing")
-    parser.add_argument("--quiet", "-q", action="store_true",
-                        help="no progress bar, no summary")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -10,6 +10,7 @@ HELP = ("Simulate seeded (vc, hO) points off the DoE grid in closed loop with th
         "the baseline (maximum damping, hold-speed torque); report improvement, rates and "
         "prediction error with 95-percent intervals.")
 ORDER = 60
+OWN_QUIET = True  # --quiet: no progress bar, no report text (the gate's failure still)
 
 
 def _fraction(text):
@@ -26,6 +27,8 @@ def _fraction(text):
 
 def add_arguments(parser) -> None:
     import argparse
+
+    from surrogate.cli._args import add_jobs, add_scheduler
 
     parser.add_argument("table", metavar="TABLE.csv", help="table written by 'surrogate optimise'")
     from surrogate.verify import VerifyOptions
@@ -69,10 +72,8 @@ def add_arguments(parser) -> None:
                         metavar="N", help="repeat the first N points with the drive's no-load "
                         "speed and rotor inertia and the IMU's noise and latency changed "
                         f"(default {d.landing_sweep_points}: no sweep)")
-    parser.add_argument("--jobs", type=int, metavar="N",
-                        help="worker processes of the runner (default: all cores)")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="run the simulations on a Dask cluster (tcp://host:port)")
+    add_jobs(parser, type=int)
+    add_scheduler(parser)
     parser.add_argument("--store", metavar="STORE.sqlite",
                         help="trial store (default: REPORT_trials/trials.sqlite with --out, "
                         "else none kept)")
@@ -82,7 +83,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--fail-under", type=_fraction, metavar="FRACTION",
                         help="exit 1 if the table is no worse than the baseline at fewer than "
                         "this fraction of the points")
-    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
@@ -100,8 +100,9 @@ def run(args) -> int:
                                 retry_failed=args.retry_failed)
     for note in report.notes:
         print(note, file=sys.stderr)
-    print(report.text())
-    if args.out:
+    if not args.quiet:
+        print(report.text())
+    if args.out and not args.quiet:
         out, side = verify_paths(args.out)
         print(f"wrote {out} and {side.name}")
     if args.fail_under is not None:
@@ -109,5 +110,6 @@ def run(args) -> int:
         if report.no_worse_fraction < args.fail_under:
             print(line, file=sys.stderr)
             return 1
-        print(line)
+        if not args.quiet:
+            print(line)
     return 0

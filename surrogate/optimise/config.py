@@ -133,7 +133,8 @@ class TorqueConfig:
         range=(0.0, None),
     )
     rule_fraction: float = spec(
-        0.5, doc="Without a torque factor: tau = tau_min + rule_fraction * (tau_max - tau_min).",
+        0.5, doc="Torque-aware fits, a cell whose tau range is empty: tau = tau_min + "
+        "rule_fraction * (tau_max - tau_min) (without a torque factor no tau is chosen).",
         range=(0.0, 1.0),
     )
 

@@ -2,7 +2,12 @@
 
 With torque-aware fits and outcome classifiers the table holds a torque
 policy per cell (column ``torque_policy``: ``"constant"`` or
-``"hold-speed"``; see :mod:`surrogate.optimise.policy`).
+``"hold-speed"``; see :mod:`surrogate.optimise.policy`). Without a torque
+factor in the fits (a DoE without a torque campaign) no τ is chosen: every
+cell holds the hold-speed policy (the drive holds the speed; ``tau_source``
+``"hold-speed"``, ``tau_nm`` the fallback's torque, applied nowhere), and
+``meta["hold_speed"]`` says so; the quasi-static τ bounds are reported, not
+imposed.
 
 :func:`optimise_table` builds every cell's :class:`~surrogate.optimise.problem.CellProblem`
 from the fits, solves it with the configured method and assembles a
@@ -27,6 +32,7 @@ import pandas as pd
 
 from surrogate.crossing_table import (
     FALLBACK_SCORE,
+    POLICY_HOLD,
     TABLE_COLUMNS,
     UNITS,
     CrossingTable,
@@ -69,6 +75,12 @@ from surrogate.optimise.smooth import smooth_table
 __all__ = ["optimise_table", "cell_problems", "choose"]
 
 log = logging.getLogger(__name__)
+
+#: What a table of fits without a torque factor says about its torque (``meta["hold_speed"]``).
+HOLD_SPEED_NOTE = ("no torque factor in the fits (a DoE without a torque campaign): every cell "
+                   "holds the hold-speed policy, the drive holds the speed and no tau is "
+                   "applied; a torque campaign makes tau a decision")
+
 
 
 # -- setting up the cells -------------------------------------------------------
@@ -155,16 +167,20 @@ class _Setup:
         dx = collapse(self.fits, DXW, ho, vc)[:, :, 0]
         pr = collapse(self.fits, self.pitch_metric, ho, vc)
         margin = self.margins(ho, vc)
-        if tb.feasible:
-            rule = tb.tau_min_nm + cfg.torque.rule_fraction * (tb.tau_max_nm - tb.tau_min_nm)
+        if not self.tau_optimised:
+            # without a torque factor the drive holds the speed: no τ is chosen, the cell
+            # holds the torque of no crossing (applied nowhere: its policy is hold-speed)
+            fixed = float(cfg.fallback.nonfinite_tau_nm)
+        elif tb.feasible:  # a τ range of one point
+            fixed = tb.tau_min_nm + cfg.torque.rule_fraction * (tb.tau_max_nm - tb.tau_min_nm)
         else:
-            rule = tb.tau_max_nm
+            fixed = tb.tau_max_nm
         out = []
         for n, v in enumerate(vc):
             out.append(CellProblem(
                 vc_m_s=float(v), ho_m=float(ho), cav_bounds=self.cav,
                 tau_bounds=self.grip_bounds(tb, ho, float(v)),
-                tau_optimised=self.tau_optimised, tau_fixed_nm=float(rule),
+                tau_optimised=self.tau_optimised, tau_fixed_nm=float(fixed),
                 ec=ec[n], pitch=pr[n], cdwo=cd[n], dxw=dx[n], dxw_limit_m=self.dxw_limit,
                 dxw_margin_m=float(margin[n]), feasibility_tol=cfg.solver.feasibility_tol,
                 tau_box=self.tau_box,
@@ -251,7 +267,7 @@ def _solve_cell(p: CellProblem, norm, S, cfg: OptimiseConfig, vc_m_s: float, dat
         sol = _fallback(p, cfg)
         reasons.append("dxw: predicted wheel travel above the limit over the whole "
                        f"damper range; fallback c_AV ({cfg.fallback.cav})")
-    if not p.tau_feasible:
+    if not p.tau_feasible and p.tau_optimised:  # hold-speed applies no τ: no τ bound
         why = p.tau_bounds.reason or "tau range outside the fits' torque range"
         reasons.append(f"tau: {why}; fallback tau = tau_max")
     lo, hi = data_box.get("vc_m_s", (-np.inf, np.inf))
@@ -270,8 +286,8 @@ def _solve_cell(p: CellProblem, norm, S, cfg: OptimiseConfig, vc_m_s: float, dat
 def _row(p: CellProblem, sol: CellSolution) -> dict:
     """The table row of one cell."""
     tb = p.tau_bounds
-    src = "optimised" if p.tau_optimised else "rule"
-    if not p.tau_feasible:
+    src = "optimised" if p.tau_optimised else POLICY_HOLD
+    if not p.tau_feasible and p.tau_optimised:
         src = "fallback"
     return {
         "vc_m_s": float(p.vc_m_s), "ho_m": float(p.ho_m),
@@ -298,15 +314,15 @@ def _meta(fits, cfg: OptimiseConfig, st: _Setup, frame, sols, elapsed, smooth_re
     meta = table_meta(fits_sha256=str(fits.digest()), config=cfg.to_dict(),
                       config_sha256=cfg.digest(), limits=cfg.table_limits(),
                       method=cfg.method.name, pitch_model=st.pitch_metric,
-                      tau_source="optimised" if st.tau_optimised else "rule")
+                      tau_source="optimised" if st.tau_optimised else POLICY_HOLD)
     meta.update({
-        "tau_rule": None if st.tau_optimised else (
-            f"tau = tau_min + {cfg.torque.rule_fraction:g} * (tau_max - tau_min) "
-            "(quasi-static step climbing; no torque factor in the data)"),
+        "tau_rule": None,
+        "hold_speed": None if st.tau_optimised else HOLD_SPEED_NOTE,
         "fallback": {
             "cav_ns_mm": float(cfg.damper.cav_max_ns_mm),
             "tau_nm": float(cfg.fallback.nonfinite_tau_nm),
             "infeasible_cell_cav": cfg.fallback.cav,
+            **({} if st.tau_optimised else {"torque_policy": POLICY_HOLD}),
         },
         "units": UNITS,
         "n_cells": len(frame),
@@ -360,6 +376,8 @@ def optimise_table(fits, config: OptimiseConfig | None = None) -> CrossingTable:
         sols, smooth_report = smooth_table(probs, sols, norms, S, cfg, vc, ho)
     rows = [_row(probs[j][i], sols[i, j]) for i, j in cells]
     frame = pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
+    if not st.tau_optimised:  # the policy of every cell, as a policy table states it
+        frame["torque_policy"] = POLICY_HOLD
     num = frame.select_dtypes("number").to_numpy()
     if not np.all(np.isfinite(num)):  # a bug, never a user error
         raise RuntimeError("table holds a non-finite value")
@@ -367,6 +385,6 @@ def optimise_table(fits, config: OptimiseConfig | None = None) -> CrossingTable:
     meta = _meta(fits, cfg, st, frame, sols, elapsed, smooth_report)
     log.info("optimised %d cells in %.3f s (%d infeasible)", len(cells), elapsed,
              meta["n_infeasible"])
-    if meta["tau_rule"]:
-        log.info("no torque factor in the fits: %s", meta["tau_rule"])
+    if meta["hold_speed"]:
+        log.info("%s", meta["hold_speed"])
     return CrossingTable(frame, vc.copy(), ho.copy(), meta)

@@ -61,7 +61,8 @@ class Stage:
     study key such as ``doe.design``) to its path; ``outputs(ctx)`` the files
     (or directories) it must leave behind. ``area`` names the top-level files and
     folders of the run directory the stage writes into (default: its name);
-    every file it writes there is listed in the manifest.
+    every file it writes there is listed in the manifest. ``bars``: the stage shows
+    its own progress bars (its trials); the runner shows the others' elapsed time.
     """
 
     name: str
@@ -71,6 +72,7 @@ class Stage:
     outputs: Callable
     enabled: Callable = field(default=lambda ctx: True)
     area: tuple[str, ...] = ()
+    bars: bool = False
 
     @property
     def areas(self) -> tuple[str, ...]:
@@ -312,8 +314,8 @@ STAGES = (
     Stage("flight", _flight_run, lambda c: c.study.flight.to_dict(),
           lambda c: _files(c, "config/simulator.toml"),
           lambda c: [c.path("flight", "flight.json"), c.path("flight", "simulator.toml")],
-          enabled=_flight_on),
-    Stage("doe", _doe_run, _doe_key_options, _doe_inputs, _doe_outputs),
+          enabled=_flight_on, bars=True),
+    Stage("doe", _doe_run, _doe_key_options, _doe_inputs, _doe_outputs, bars=True),
     Stage("fit", _fit_run, lambda c: c.study.fit.to_dict(),
           lambda c: _files(c, "doe/dataset.csv",
                            *(["doe/heldout.csv"] if c.study.doe.heldout else []),
@@ -332,7 +334,7 @@ STAGES = (
           lambda c: _files(c, "optimise/table.csv", "fit/fits.json", "config/simulator.toml",
                            *(["flight/simulator.toml"] if _flight_on(c) else [])),
           lambda c: [c.path("verify", "verify.csv")],
-          enabled=lambda c: c.study.verify.points > 0),
+          enabled=lambda c: c.study.verify.points > 0, bars=True),
     Stage("report", _report_run, lambda c: {}, _report_inputs,
           lambda c: [c.path("report.html")], area=("report", "report.html")),
 )

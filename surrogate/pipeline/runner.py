@@ -29,6 +29,7 @@ from surrogate import __version__
 from surrogate._atomic import is_temporary, write_text
 from surrogate.errors import InputError
 from surrogate.pipeline import _rundir
+from surrogate.pipeline._activity import activity
 from surrogate.pipeline._rundir import MANIFEST_NAME
 from surrogate.pipeline._stages import (
     STAGE_NAMES,
@@ -43,8 +44,6 @@ from surrogate.pipeline.study import Study
 __all__ = ["Stage", "STAGES", "STAGE_NAMES", "run_pipeline", "PipelineResult", "sha256_file"]
 
 log = logging.getLogger(__name__)
-
-
 
 
 def _content_key(paths, run_dir) -> dict:
@@ -88,6 +87,13 @@ class PipelineResult:
     @property
     def ran(self) -> list[str]:
         return [s.name for s in self.stages if s.action == "ran"]
+
+    def summary(self) -> list[str]:
+        """The end-of-run lines: the verdict, the table's cells, the exports, the report
+        (:func:`surrogate.pipeline.summary.run_summary`)."""
+        from surrogate.pipeline.summary import run_summary
+
+        return run_summary(self.run_dir)
 
 
 def _check_before_writing(ctx: Context, only: str | None) -> None:
@@ -223,7 +229,8 @@ def _run_stages(ctx, manifest_path, only, force) -> list[StageRecord]:
         before = _rundir.snapshot(ctx.run_dir, stage.areas)
         log.info("stage %s: running", stage.name)
         t0 = time.perf_counter()
-        ctx.results[stage.name] = stage.run(ctx)
+        with activity(stage.name, enabled=False if ctx.quiet or stage.bars else None):
+            ctx.results[stage.name] = stage.run(ctx)
         seconds = time.perf_counter() - t0
         files = _rundir.written_since(ctx.run_dir, stage.areas, before)
         ctx.manifest["stages"][stage.name] = {

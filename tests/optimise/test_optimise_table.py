@@ -34,7 +34,7 @@ def cfg_with(**sections):
 def _no_nan(table):
     num = table.frame.select_dtypes("number").to_numpy()
     assert np.all(np.isfinite(num))
-    assert list(table.frame.columns) == list(TABLE_COLUMNS)
+    assert list(table.frame.columns)[:len(TABLE_COLUMNS)] == list(TABLE_COLUMNS)
 
 
 @pytest.mark.parametrize("method", ["weighted_sum", "asf", "knee", "lexicographic", "epsilon"])
@@ -46,20 +46,30 @@ def test_every_method_gives_a_full_finite_table(method, torque):
     assert table.grid("cav_ns_mm").shape == (5, 4)
     f = table.frame
     assert (f["cav_ns_mm"] >= 0.4 - 1e-12).all() and (f["cav_ns_mm"] <= 6.4 + 1e-12).all()
-    assert (f["tau_nm"] >= f["tau_min_nm"] - 1e-12).all()
-    assert (f["tau_nm"] <= f["tau_max_nm"] + 1e-12).all()
+    if torque:
+        assert (f["tau_nm"] >= f["tau_min_nm"] - 1e-12).all()
+        assert (f["tau_nm"] <= f["tau_max_nm"] + 1e-12).all()
+    else:  # hold-speed everywhere: no τ chosen
+        assert (f["torque_policy"] == "hold-speed").all() and (f["tau_nm"] == 0.0).all()
     ok = f["feasible"]
     assert (f.loc[ok, "dxw_max_m"] <= f.loc[ok, "dxw_limit_m"] * (1 + 1e-9)).all()
-    assert set(f["tau_source"]) <= {"rule", "optimised", "fallback"}
-    assert table.meta["tau_source"] == ("optimised" if torque else "rule")
+    assert set(f["tau_source"]) <= {"hold-speed", "optimised", "fallback"}
+    assert table.meta["tau_source"] == ("optimised" if torque else "hold-speed")
 
 
-def test_rule_is_stated_without_torque_factor():
+def test_without_torque_factor_every_cell_holds_the_speed_and_the_table_says_so():
     table = optimise_table(demo_fits(), cfg_with())
-    assert "tau_min" in table.meta["tau_rule"]
     f = table.frame
-    frac = (f["tau_nm"] - f["tau_min_nm"]) / (f["tau_max_nm"] - f["tau_min_nm"])
-    assert np.allclose(frac[f["tau_max_nm"] > f["tau_min_nm"]], 0.5)
+    assert (f["torque_policy"] == "hold-speed").all()
+    assert (f["tau_source"] == "hold-speed").all()
+    assert table.meta["tau_source"] == "hold-speed" and table.meta["tau_rule"] is None
+    assert "hold-speed" in table.meta["hold_speed"]
+    assert table.meta["fallback"]["torque_policy"] == "hold-speed"
+    # no τ by rule: the torque of no crossing, applied nowhere
+    assert (f["tau_nm"] == table.meta["fallback"]["tau_nm"]).all()
+    from surrogate.crossing_table import policy_codes
+
+    assert (policy_codes(table) == 0).all()
 
 
 def test_infeasible_cell_gets_fallback_and_reason():
