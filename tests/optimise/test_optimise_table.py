@@ -98,7 +98,10 @@ def test_least_travel_fallback():
 
 def test_torque_infeasible_cells_flagged():
     cfg = cfg_with(torque={"motor_limit_nm": 0.3})
-    table = optimise_table(demo_fits(), cfg)
+    # hold-speed applies no τ: the quasi-static τ bounds are reported, not imposed
+    hold = optimise_table(demo_fits(), cfg).frame
+    assert not hold["reason"].str.contains("tau:").any()
+    table = optimise_table(demo_fits(torque_factor=True), cfg)
     f = table.frame
     bad = f["reason"].str.contains("tau:")
     assert bad.any()

@@ -73,7 +73,10 @@ def test_front_points_are_feasible_and_mutually_nondominated(studies):
         assert np.allclose(ev["F"], fr.F)
         assert nondominated(fr.F, tol=0.0).size == fr.F.shape[0]
         lo, hi = p.tau_range
-        assert np.all((fr.X[:, 1] >= lo - 1e-12) & (fr.X[:, 1] <= hi + 1e-12))
+        if p.tau_optimised:
+            assert np.all((fr.X[:, 1] >= lo - 1e-12) & (fr.X[:, 1] <= hi + 1e-12))
+        else:  # hold-speed: the cell's fixed torque, applied nowhere
+            assert np.all(fr.X[:, 1] == p.tau_fixed_nm)
 
 
 def test_tau_at_its_exact_minimiser_beats_a_dense_grid():

@@ -241,7 +241,8 @@ def test_verify_closed_loop_writes_points_and_summary(table, tmp_path):
     assert np.array_equal(again.points["vc_m_s"], report.points["vc_m_s"])
 
 
-def test_verify_closed_loop_reads_files(table, tmp_path):
+def test_verify_closed_loop_reads_files(tmp_path):
+    table = optimise_fits(demo_fits(torque_factor=True), CFG)  # a τ to clip
     path, _ = table.to_csv(tmp_path / "t.csv")
     fits = tmp_path / "fits.json"
     demo_fits().to_json(fits)
