@@ -8,6 +8,7 @@ the export stage's files as the manifest lists them, and the report.
 
 from __future__ import annotations
 
+import csv
 import json
 from pathlib import Path
 
@@ -41,17 +42,16 @@ def verdict_line(summary: dict) -> str:
     return line
 
 
-def cells_line(frame) -> str:
+def cells_line(feasible_flags) -> str:
     """The table's cell counts: feasible, and holding the fallback.
 
     Examples
     --------
-    >>> import pandas as pd
-    >>> cells_line(pd.DataFrame({"feasible": [True, True, False]}))
+    >>> cells_line([True, True, False])
     'table: 3 cells, 2 feasible, 1 fallback (no admissible point)'
     """
-    n = len(frame)
-    feasible = int(frame["feasible"].astype(bool).sum())
+    n = len(feasible_flags)
+    feasible = sum(1 for f in feasible_flags if f)
     return (f"table: {n} cells, {feasible} feasible, {n - feasible} fallback "
             "(no admissible point)")
 
@@ -80,10 +80,11 @@ def run_summary(run_dir, manifest: dict | None = None) -> list[str]:
     if verify.is_file():
         lines.append(verdict_line(json.loads(verify.read_text())))
     table = run_dir / "optimise" / "table.csv"
-    if table.is_file():
-        import pandas as pd
-
-        lines.append(cells_line(pd.read_csv(table, usecols=["feasible"])))
+    if table.is_file():  # read without pandas: a rerun that skips every stage stays fast
+        with open(table, newline="") as fh:
+            flags = [row["feasible"].strip().lower() in ("true", "1")
+                     for row in csv.DictReader(fh)]
+        lines.append(cells_line(flags))
     exports = sorted(manifest.get("stages", {}).get("export", {}).get("files") or ())
     if exports:
         lines.append(f"exports ({len(exports)} files in {run_dir / 'export'}): "
