@@ -222,3 +222,16 @@ def test_every_page_block_is_recognised():
         for _, lang, body in blocks(page.read_text()):
             kinds[_kind(lang, body)] = kinds.get(_kind(lang, body), 0) + 1
     assert kinds.get("shell", 0) >= 15 and kinds.get("toml", 0) >= 1, kinds
+
+
+def test_the_main_jobs_times_quoted_are_the_measured_ones():
+    figures = json.loads((ROOT / "benchmarks" / "main_job_times.json").read_text())
+    wall = f"{figures['wall_s']} s"
+    for page in (ROOT / "README.md", DOCS / "quickstart.rst", DOCS / "reproducing.rst"):
+        text = " ".join(page.read_text().split())
+        assert wall in text and "about 4 min" in text, page
+        assert figures["command"] in text or page.name == "quickstart.rst", page
+    text = " ".join((DOCS / "reproducing.rst").read_text().split())
+    for stage, seconds in figures["stages_s"].items():
+        assert f"{seconds:g} s" in text, stage
+    assert abs(sum(figures["stages_s"].values()) - figures["wall_s"]) < 5
