@@ -10,7 +10,7 @@ HELP = ("Simulate seeded (vc, hO) points off the DoE grid in closed loop with th
         "the baseline (maximum damping, hold-speed torque); report improvement, rates and "
         "prediction error with 95-percent intervals.")
 ORDER = 60
-OWN_QUIET = True  # --quiet: no progress bar, no report text (the gate's failure still)
+OWN_QUIET = True  # --quiet: no progress bar, no report text (the --fail-under line stays)
 
 
 def _fraction(text):
@@ -110,6 +110,5 @@ def run(args) -> int:
         if report.no_worse_fraction < args.fail_under:
             print(line, file=sys.stderr)
             return 1
-        if not args.quiet:
-            print(line)
+        print(line)  # what --fail-under asked, quiet or not
     return 0

@@ -5,8 +5,9 @@ from surrogate.optimise import OptimiseConfig, demo_fits, optimise_table
 
 @pytest.fixture(scope="session")
 def paper_table():
-    """The default 25 x 16 table from the paper-shaped fits."""
-    return optimise_table(demo_fits(), OptimiseConfig())
+    """The default 25 x 16 table from the paper-shaped fits with a torque factor (a τ in
+    every cell, no policy column; without the factor every cell holds the speed)."""
+    return optimise_table(demo_fits(torque_factor=True), OptimiseConfig())
 
 
 def require_tool(name: str) -> str:

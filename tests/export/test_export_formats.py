@@ -20,7 +20,7 @@ def test_json_has_schema_breakpoints_units_provenance(paper_table, tmp_path):
     assert np.array_equal(np.array(d["arrays"]["cav_ns_mm"]), paper_table.grid("cav_ns_mm"))
     assert d["units"]["cav_ns_mm"] == "N s/mm" and d["units"]["ho_m"] == "m"
     prov = d["provenance"]
-    assert prov["fits_sha256"] == demo_fits().digest()
+    assert prov["fits_sha256"] == demo_fits(torque_factor=True).digest()
     assert re.fullmatch(r"[0-9a-f]{64}", prov["config_sha256"])
     assert re.fullmatch(r"[0-9a-f]{64}", prov["table_sha256"])
 
