@@ -10,6 +10,7 @@ HELP = ("Simulate seeded (vc, hO) points off the DoE grid in closed loop with th
         "the baseline (maximum damping, hold-speed torque); report improvement, rates and "
         "prediction error with 95-percent intervals.")
 ORDER = 60
+OWN_QUIET = True  # --quiet: no progress bar, no report text (the --fail-under line stays)
 
 
 def _fraction(text):
@@ -26,6 +27,8 @@ def _fraction(text):
 
 def add_arguments(parser) -> None:
     import argparse
+
+    from surrogate.cli._args import add_jobs, add_scheduler
 
     parser.add_argument("table", metavar="TABLE.csv", help="table written by 'surrogate optimise'")
     from surrogate.verify import VerifyOptions
@@ -74,10 +77,8 @@ def add_arguments(parser) -> None:
                         metavar="N", help="repeat the first N points with the drive's no-load "
                         "speed and rotor inertia and the IMU's noise and latency changed "
                         f"(default {d.landing_sweep_points}: no sweep)")
-    parser.add_argument("--jobs", type=int, metavar="N",
-                        help="worker processes of the runner (default: all cores)")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="run the simulations on a Dask cluster (tcp://host:port)")
+    add_jobs(parser, type=int)
+    add_scheduler(parser)
     parser.add_argument("--store", metavar="STORE.sqlite",
                         help="trial store (default: REPORT_trials/trials.sqlite with --out, "
                         "else none kept)")
@@ -87,7 +88,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--fail-under", type=_fraction, metavar="FRACTION",
                         help="exit 1 if the table is no worse than the baseline at fewer than "
                         "this fraction of the points")
-    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
@@ -106,8 +106,9 @@ def run(args) -> int:
                                 retry_failed=args.retry_failed)
     for note in report.notes:
         print(note, file=sys.stderr)
-    print(report.text())
-    if args.out:
+    if not args.quiet:
+        print(report.text())
+    if args.out and not args.quiet:
         out, side = verify_paths(args.out)
         print(f"wrote {out} and {side.name}")
         if args.mdf_points > 0:
@@ -120,5 +121,5 @@ def run(args) -> int:
         if report.no_worse_fraction < args.fail_under:
             print(line, file=sys.stderr)
             return 1
-        print(line)
+        print(line)  # what --fail-under asked, quiet or not
     return 0
