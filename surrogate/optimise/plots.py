@@ -180,7 +180,7 @@ def _policy_set(fits, config, vc: float, ho: float):
     """The admissible points of both policies at a cell of a policy table (every
     constraint, the tip-over and crossing classifiers and the grip included), their
     non-dominated subset: (ΔEc, |pitch rate|, CDWO in ms, c_AV)."""
-    from surrogate.optimise.policy import _PolicyCells
+    from surrogate.optimise.policy import _PolicyCells, pitch_metric
     from surrogate.optimise.table import _Setup
 
     pc = _PolicyCells(fits, config, _Setup(fits, config))
@@ -191,7 +191,7 @@ def _policy_set(fits, config, vc: float, ho: float):
         s = slice(i * n, (i + 1) * n)
         m = ok[s]
         parts.append(np.column_stack([out["delta_ec_j"][s][m],
-                                      np.abs(out["pitch_rate_t2_rad_s"][s][m]),
+                                      np.abs(out[pitch_metric(fits)][s][m]),
                                       1e3 * out["cdwo_s"][s][m], X[s, 1][m]]))
     P = np.concatenate(parts)
     if P.size == 0:
@@ -228,7 +228,9 @@ def pareto_fronts(fits, config, cells, table=None, points: int = 9) -> Figure:
     axes = np.array([[fig.add_subplot(len(cells), 2, 2 * r + c + 1) for c in range(2)]
                      for r in range(len(cells))])
     choices = pareto_choices(table, cells) if table is not None else [None] * len(cells)
-    policy = table is not None and "torque_policy" in table.frame.columns
+    # a table of torque policies (its meta says so); a table of fits without torque data
+    # holds speed everywhere and has its ε-constraint fronts
+    policy = table is not None and isinstance(table.meta.get("torque_policy"), dict)
     for r, ((vc, ho), choice) in enumerate(zip(cells, choices, strict=True)):
         ax1, ax2 = axes[r]
         title = f"vc = {vc:g} m/s, hO = {1e3 * ho:.1f} mm"

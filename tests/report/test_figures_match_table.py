@@ -38,11 +38,14 @@ def test_every_heatmap_cell_prints_the_tables_value(table):
     fig = table_heatmaps(table)
     cav_ax, tau_ax = fig.axes[0], fig.axes[2]  # each panel is followed by its colour bar
     cav, tau = _printed(cav_ax), _printed(tau_ax)
-    assert len(cav) == len(table.frame) == len(tau)
-    for _, row in table.frame.iterrows():
+    f = table.frame
+    hold = (f["torque_policy"] == "hold-speed") if "torque_policy" in f else np.zeros(len(f), bool)
+    assert len(cav) == len(f) and len(tau) == int((~hold).sum())  # τ blank where speed is held
+    for (_, row), held in zip(f.iterrows(), hold, strict=True):
         key = (round(row["vc_m_s"], 6), round(1e3 * row["ho_m"], 6))
         assert cav[key] == f"{row['cav_ns_mm']:.2g}"
-        assert tau[key] == f"{row['tau_nm']:.2f}"
+        if not held:
+            assert tau[key] == f"{row['tau_nm']:.2f}"
 
 
 def test_tau_is_blank_in_hold_speed_cells_and_the_policy_is_mapped(table):

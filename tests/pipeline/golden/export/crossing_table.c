@@ -34,12 +34,12 @@ const float crossing_cav_table[CROSSING_N_VC][CROSSING_N_HO] = {
 };
 
 const float crossing_tau_table[CROSSING_N_VC][CROSSING_N_HO] = {
-    {0.702929437f, 0.740879476f, 0.763414681f},
-    {0.702929437f, 0.740879476f, 0.763414681f},
-    {0.702929437f, 0.740879476f, 0.763414681f},
-    {0.702929437f, 0.740879476f, 0.763414681f},
-    {0.702929437f, 0.740879476f, 0.763414681f},
-    {0.702929437f, 0.740879476f, 0.763414681f}
+    {0.0f, 0.0f, 0.0f},
+    {0.0f, 0.0f, 0.0f},
+    {0.0f, 0.0f, 0.0f},
+    {0.0f, 0.0f, 0.0f},
+    {0.0f, 0.0f, 0.0f},
+    {0.0f, 0.0f, 0.0f}
 };
 
 const unsigned char crossing_feasible[CROSSING_N_VC][CROSSING_N_HO] = {
@@ -61,12 +61,12 @@ const int16_t crossing_cav_q16[CROSSING_N_VC][CROSSING_N_HO] = {
 };
 
 const int16_t crossing_tau_q16[CROSSING_N_VC][CROSSING_N_HO] = {
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767}
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0}
 };
 
 /* Cell index i (0 <= i <= n - 2) and fraction in [0, 1] of a finite x. */
@@ -164,12 +164,12 @@ const float crossing_ho_mid[CROSSING_N_HO - 1u] = {
 };
 
 const unsigned char crossing_policy_table[CROSSING_N_VC][CROSSING_N_HO] = {
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u}
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u}
 };
 
 /* Number of the n midpoints mid[] (increasing) that are <= a finite x: the cell of x. */

@@ -27,21 +27,21 @@ const int16_t crossing_int_cav[CROSSING_INT_N_VC][CROSSING_INT_N_HO] = {
 };
 
 const int16_t crossing_int_tau[CROSSING_INT_N_VC][CROSSING_INT_N_HO] = {
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767},
-    {-32767, 8351, 32767}
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0},
+    {0, 0, 0}
 };
 
 const uint8_t crossing_int_policy[CROSSING_INT_N_VC][CROSSING_INT_N_HO] = {
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u},
-    {1u, 1u, 1u}
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u},
+    {0u, 0u, 0u}
 };
 
 /* Cell index i (0 <= i <= n - 2) of x, its offset dx = x - bp[i] and width. */
@@ -74,10 +74,35 @@ static uint32_t crossing_int_locate(const int32_t *bp, uint32_t n, int32_t x, ui
     return lo;
 }
 
-/* Q15 fraction dx / w (0 <= dx <= w). */
+/* Q15 fraction floor(dx 2^15 / w) (0 <= dx <= w, 1 <= w < 2^31): restoring
+ * binary long division in 32 bits, the same 16 steps for every input (no
+ * 64-bit division routine, no data-dependent loop count). */
 static uint32_t crossing_int_frac(uint32_t dx, uint32_t w)
 {
-    return (uint32_t)(((uint64_t)dx << 15) / w);
+    uint32_t ge = (uint32_t)(dx >= w);
+    uint32_t q = ge;
+    uint32_t rem = dx - (w & (0u - ge)); /* rem < w */
+    uint32_t k;
+    for (k = 0u; k < 15u; ++k) {
+        rem <<= 1; /* rem < 2 w < 2^32 */
+        ge = (uint32_t)(rem >= w);
+        q = (q << 1) | ge;
+        rem -= w & (0u - ge);
+    }
+    return q;
+}
+
+/* The int16 code floor((a (2^15 - u) + b u + 2^29) / 2^30) - 32768 of the
+ * blend of a, b <= 65535 2^15 at u <= 2^15, in 32-bit integers: with a =
+ * 2^15 ah + al and b = 2^15 bh + bl (al, bl < 2^15), the blend is 2^15 hi +
+ * lo, hi = ah (2^15 - u) + bh u < 2^31 and lo = al (2^15 - u) + bl u < 2^30,
+ * and the code is floor((hi + floor((lo + 2^29) / 2^15)) / 2^15) - 32768. */
+static int16_t crossing_int_round(uint32_t a, uint32_t b, uint32_t u)
+{
+    uint32_t hi = (a >> 15) * (32768u - u) + (b >> 15) * u;
+    uint32_t lo = (a & 32767u) * (32768u - u) + (b & 32767u) * u;
+    uint32_t s = hi + ((lo + (UINT32_C(1) << 29)) >> 15); /* < 2^31 + 2^16 */
+    return (int16_t)((int32_t)(s >> 15) - 32768);
 }
 
 static int16_t crossing_int_bilinear(const int16_t z[CROSSING_INT_N_VC][CROSSING_INT_N_HO], int32_t vc_q,
@@ -96,8 +121,7 @@ static int16_t crossing_int_bilinear(const int16_t z[CROSSING_INT_N_VC][CROSSING
     uint32_t c11 = (uint32_t)((int32_t)z[i + 1u][j + 1u] + 32768);
     uint32_t a = c00 * (32768u - v) + c01 * v; /* < 2^31 */
     uint32_t b = c10 * (32768u - v) + c11 * v;
-    uint64_t r = (uint64_t)a * (32768u - u) + (uint64_t)b * u; /* Q30, < 2^46 */
-    return (int16_t)((int32_t)((r + (UINT64_C(1) << 29)) >> 30) - 32768);
+    return crossing_int_round(a, b, u);
 }
 
 int16_t crossing_cav_int(int32_t vc_q, int32_t ho_q)

@@ -10,7 +10,8 @@
  *   vc_q = round(vc_m_s * 2^CROSSING_INT_VC_FRAC_BITS)   (26 fractional bits)
  *   ho_q = round(ho_m * 2^CROSSING_INT_HO_FRAC_BITS)     (30 fractional bits)
  * Each input is clamped to its breakpoint range; fractions are Q15; the
- * bilinear interpolation is exact in 32/64-bit integers and rounded once.
+ * bilinear interpolation is exact in 32-bit integers and rounded once (no
+ * 64-bit division or multiplication routine; the same steps for any input).
  * Result: an int16 code q with
  *   c_AV (N s/mm) = CROSSING_CAV_INT_OFFSET + CROSSING_CAV_INT_SCALE * q
  *   tau (N m)     = CROSSING_TAU_INT_OFFSET + CROSSING_TAU_INT_SCALE * q
@@ -37,10 +38,10 @@ extern "C" {
 /* Scaling constants (for the caller's conversion; not used by the lookup). */
 #define CROSSING_CAV_INT_SCALE 8.71400516e-06
 #define CROSSING_CAV_INT_OFFSET 0.685531795
-#define CROSSING_TAU_INT_SCALE 9.229596e-07
-#define CROSSING_TAU_INT_OFFSET 0.733172059
+#define CROSSING_TAU_INT_SCALE 3.05185094e-05
+#define CROSSING_TAU_INT_OFFSET 0
 #define CROSSING_CAV_INT_MAX_ERROR 4.02209e-05
-#define CROSSING_TAU_INT_MAX_ERROR 4.39576e-06
+#define CROSSING_TAU_INT_MAX_ERROR 1.52593e-05
 
 extern const int32_t crossing_int_vc_bp[CROSSING_INT_N_VC];
 extern const int32_t crossing_int_ho_bp[CROSSING_INT_N_HO];
