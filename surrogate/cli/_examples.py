@@ -10,9 +10,10 @@ __all__ = ["EXAMPLES", "epilog"]
 
 EXAMPLES = {
     "simulate": (
-        "surrogate simulate --ho 0.3wr --vc 8 --cav 2.0 --plot trial.png",
+        "surrogate simulate --ho 0.3wr --vc 8 --cav 2.0 --plot trial.png --mdf trial.mf4",
         "one crossing of an obstacle of 30 % of the wheel radius at 8 m/s, damping "
-        "2 N s/mm; prints the metrics and draws the trial"),
+        "2 N s/mm; prints the metrics, draws the trial and logs its time series as MDF4 "
+        "(open it in CANape, INCA or asammdf)"),
     "doe": (
         "surrogate doe studies/designs/quick.toml --out data/quick.csv --jobs 2",
         "the quick study's 48 trials on two processes; rerun it to resume"),
@@ -52,8 +53,8 @@ def epilog(name: str) -> str | None:
     >>> print(epilog("run"))
     example:
       surrogate run studies/quick.toml --jobs 2
-        the quick study's whole chain into its run directory; a rerun redoes only what
-        changed
+        the quick study's whole chain into its run directory; a rerun redoes only
+        what changed
     """
     if name not in EXAMPLES:
         return None

@@ -11,12 +11,6 @@ from surrogate.errors import InputError
 NAME = "simulate"
 HELP = "Simulate one obstacle crossing and print its metrics."
 ORDER = 10
-EXAMPLES = """\
-examples:
-  surrogate simulate --ho 0.25wr --vc 6 --cav 1.6
-  surrogate simulate --ho 0.03 --vc 12 --cav 6.4 --json --plot trial.png
-  surrogate simulate --ho 0.25wr --vc 6 --cav 1.6 --mdf trial.mf4   # open in CANape or asammdf
-"""
 
 
 def parse_height(text: str, wheel_radius_m: float) -> float:
@@ -42,7 +36,6 @@ def parse_height(text: str, wheel_radius_m: float) -> float:
 def add_arguments(parser) -> None:
     import argparse
 
-    parser.epilog = EXAMPLES
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.add_argument("--ho", required=True, metavar="H",
                         help="obstacle height: metres, or a fraction of the wheel radius "

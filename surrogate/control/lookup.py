@@ -110,8 +110,8 @@ class TableLookup:
     ...     vc_m_s=(3.0, 15.0), ho_pct_wr=(25.0, 100.0))))
     >>> look = TableLookup(t)
     >>> d = look.decide(8.0, 0.04)
-    >>> 0.4 <= d.cav_ns_mm <= 6.4, d.policy
-    (True, 'constant')
+    >>> 0.4 <= d.cav_ns_mm <= 6.4, d.policy  # fits without torque data: hold speed
+    (True, 'hold-speed')
     >>> look.decide(float("nan"), 0.04) == look.fallback
     True
     """

@@ -49,7 +49,7 @@ def test_clean_run_runs_every_stage(quick):
         assert (run / f).is_file(), f
     assert any((run / "export").rglob("*.h"))
     report = (run / "report.html").read_text()
-    for section in ("Figures 5–8", "trends", "Figure 9", "Coefficients", "Optimal tables",
+    for section in ("Figures 5–8", "trends", "Figure 9", "Coefficients", "The optimal table",
                     "Closed-loop verification"):
         assert section in report
 

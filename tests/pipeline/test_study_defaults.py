@@ -32,7 +32,8 @@ SET = {
             "models": ({"dxw_max_m": "poly22"}, (("dxw_max_m", "poly22"),)),
             "nonnegative": (["dxw_max_m"], ("dxw_max_m",)), "robust": ("bisquare", "bisquare"),
             "normalize": (False, False), "select": (False, False), "gp": (True, True)},
-    "export": {"formats": (["json", "cint"], ("json", "cint")), "prefix": ("veh", "veh")},
+    "export": {"formats": (["json", "cint"], ("json", "cint")), "prefix": ("veh", "veh"),
+               "target": ("host", "host")},
 }
 #: Fields set by a case of their own (they exclude one another).
 APART = {"doe": {"scheduler": ("tcp://127.0.0.1:1", "tcp://127.0.0.1:1")}}

@@ -284,6 +284,6 @@ def test_write_report_from_a_run_directory(data, table, tmp_path):
     assert path == run / "report.html"
     html = path.read_text()
     for section in ("Study direct", "Figures 5–8", "trends", "Coefficients",
-                    "Optimal tables", "Closed-loop verification"):
+                    "The optimal table", "Closed-loop verification"):
         assert section in html
     assert (run / "report" / "trials.png").is_file()
