@@ -36,9 +36,11 @@ def plot_trials(results, path, labels=None):
 
     fig, axes = plt.subplots(4, 2, figsize=(11, 12), constrained_layout=True)
     axes = axes.ravel()
+    accel = []
     for k, res in enumerate(results):
         s = res.series()
         s["pitch_deg"] = np.degrees(s["pitch_rad"])
+        accel.append(s["accel_x_m_s2"].to_numpy(float))
         row = res.row
         label = labels[k] if labels else f"c_AV = {row['cav_ns_mm']:g} Ns/mm"
         events = [row[e] for e in ("t1_s", "t2_s", "t3_s")]
@@ -59,6 +61,7 @@ def plot_trials(results, path, labels=None):
         ax.set_title("Fig. 8b: wheel centre relative to the chassis", fontsize=9, loc="left")
         limit = row["dxw_limit_m"] * 1e3
         ax.axvline(limit, color="0.5", ls="--", lw=0.8)
+    _clip_spikes(axes[4], np.concatenate(accel) if accel else np.zeros(0))
     axes[0].legend(fontsize=8)
     r0 = results[0].row
     fig.suptitle(f"hO = {r0['ho_m'] * 1e3:.1f} mm, vc = {r0['vc_m_s']:g} m/s "
@@ -68,6 +71,46 @@ def plot_trials(results, path, labels=None):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def spike_limits(values, quantile: float = 0.005, factor: float = 3.0):
+    """Axis limits that keep a curve readable past a few impact spikes, or None.
+
+    The limits are the ``quantile`` and ``1 - quantile`` quantiles of the finite
+    values, widened by 10 %; None when the whole range is within ``factor`` times
+    that span (nothing to clip).
+
+    Examples
+    --------
+    >>> v = np.r_[np.sin(np.linspace(0, 6, 1000)), -15000.0]
+    >>> lo, hi = spike_limits(v)
+    >>> bool(-1.2 < lo < -0.9 and 0.9 < hi < 1.2)
+    True
+    >>> spike_limits(np.sin(np.linspace(0, 6, 1000))) is None
+    True
+    """
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size < 10:
+        return None
+    lo, hi = np.quantile(v, [quantile, 1.0 - quantile])
+    span = max(hi - lo, 1e-12)
+    if v.max() - v.min() <= factor * span:
+        return None
+    return float(lo - 0.1 * span), float(hi + 0.1 * span)
+
+
+def _clip_spikes(ax, values) -> None:
+    """Clip the axis to :func:`spike_limits` and say in its title how far the spikes go."""
+    lim = spike_limits(values)
+    if lim is None:
+        return
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    ax.set_ylim(*lim)
+    peak = v[np.argmax(np.abs(v))]
+    ax.set_title(f"{ax.get_title()} (axis clipped; impact spikes reach {peak:.3g})",
+                 fontsize=9, loc="left")
 
 
 def render_frames(result, outdir, width=640, height=360):
