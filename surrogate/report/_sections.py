@@ -112,6 +112,11 @@ def table_figures(ctx) -> str:
         "applies a torque, and how much of the table is fallback (no setting meets the "
         "constraints, or the cell lies beyond the speeds at which any trial of its height "
         "crossed).")]
+    from surrogate.report.interactive import table_map
+
+    parts.append("<p>The same table, interactive: hover a cell for its whole decision "
+                 "(c_AV, policy and τ, P(tip-over), P(crossing), what binds or why it "
+                 "falls back).</p>\n" + table_map(crossing))
     cells = pareto_cells(crossing)
     choices = pareto_choices(crossing, cells)
     where = "; ".join(f"{v:g} m/s at {1e3 * h:.1f} mm" for v, h in cells)

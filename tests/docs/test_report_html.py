@@ -8,7 +8,10 @@ def test_report_embeds_every_image(quick_report):
     srcs = re.findall(r'<img src="([^"]*)"', text)
     assert len(srcs) >= 8
     assert all(s.startswith("data:image/png;base64,") for s in srcs)
-    assert "href=" not in text.replace('href="#', "")
+    # no link out of the page (the inlined plotly.js is code, not a link)
+    page = re.sub(r"<script\b.*?</script>", "", text, flags=re.S)
+    assert "href=" not in page.replace('href="#', "")
+    assert not re.search(r'<script[^>]+src=', text)  # every script is inline
 
 
 def test_every_figure_has_a_caption_that_is_not_a_file_name(quick_report):
@@ -42,8 +45,8 @@ def test_the_verdict_comes_first_and_the_coefficients_last_folded(quick_report):
 
 
 def test_no_dotted_key_or_repr_in_the_text(quick_report):
-    words = re.sub(r"<[^>]+>", " ", re.sub(r"<style>.*?</style>", "", quick_report.read_text(),
-                                           flags=re.S))
+    page = re.sub(r"<(style|script)\b.*?</\1>", "", quick_report.read_text(), flags=re.S)
+    words = re.sub(r"<[^>]+>", " ", page)
     for bad in (" · ", "{'", "[{", "delta_ec_j", "pitch_rate_t2_rad_s", "no_worse",
                 "mean_improvement", "tipped_over", "cav_ns_mm"):
         assert bad not in words, bad

@@ -21,6 +21,8 @@ GOLDEN = Path(__file__).with_name("golden")
 COMPARED = sorted(p.relative_to(GOLDEN).as_posix() for p in GOLDEN.rglob("*")
                   if p.is_file() and p.name not in ("study.toml", "report.txt"))
 _IMAGE = re.compile(r"data:image/[a-z+]+;base64,[A-Za-z0-9+/=]+")
+# plotly.js, inlined in the report: a library, not an output (its version is pinned by the env)
+_PLOTLY_JS = re.compile(r"<script>/\*\*\s*\* plotly\.js.*?</script>", re.S)
 
 
 @pytest.fixture(scope="module")
@@ -50,5 +52,6 @@ def test_output_is_unchanged(run_dir, name):
 
 
 def test_report_text_is_unchanged(run_dir):
-    text = _IMAGE.sub("data:image", (run_dir / "report.html").read_text())
+    text = _PLOTLY_JS.sub("<script>plotly.js</script>",
+                          _IMAGE.sub("data:image", (run_dir / "report.html").read_text()))
     assert text == (GOLDEN / "report.txt").read_text()
