@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import io
-import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -28,6 +26,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from surrogate import __version__
+from surrogate._compiler import find_compiler
 from surrogate.control.flight_meta import flight_law_of
 from surrogate.crossing_table import provenance
 from surrogate.errors import InputError
@@ -50,14 +49,6 @@ _UNITS = {
     "rad/s": ({"rad": 1, "s": -1}, 1.0),
     "m/s2": ({"m": 1, "s": -2}, 1.0),
 }
-
-
-def find_compiler() -> str | None:
-    """``$CC``, else ``cc``, else ``gcc`` on the PATH; None if there is none."""
-    for name in (os.environ.get("CC"), "cc", "gcc"):
-        if name and shutil.which(name):
-            return shutil.which(name)
-    return None
 
 
 def host_platform() -> tuple[str, str]:

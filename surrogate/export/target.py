@@ -22,12 +22,12 @@ division routines are those the firmware gets.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from surrogate._compiler import find_compiler
 from surrogate.errors import InputError
 
 __all__ = ["TARGETS", "Target", "target_compiler", "build_target", "image_name"]
@@ -73,9 +73,9 @@ def target_compiler(target: str) -> str:
         raise InputError(f"export target must be one of {', '.join(TARGETS)}, got {target!r}")
     t = TARGETS[target]
     names = ((os.environ.get("CC"),) if target == "host" else ()) + t.compilers
-    for name in names:
-        if name and shutil.which(name):
-            return shutil.which(name)
+    cc = find_compiler(names)
+    if cc is not None:
+        return cc
     raise InputError(f"export target {target!r} needs {' or '.join(t.compilers)}, which is not "
                      f"on the PATH; {t.install}, or leave the target out ([export] target, "
                      "--target)")

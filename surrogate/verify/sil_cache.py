@@ -21,12 +21,12 @@ import hashlib
 import json
 import logging
 import os
-import shutil
 import stat
 import subprocess
 import tempfile
 from pathlib import Path
 
+from surrogate._compiler import find_compiler
 from surrogate.errors import InputError
 
 __all__ = ["CACHE_ENV", "find_compiler", "cache_dir", "check_private_dir", "open_cache",
@@ -60,14 +60,6 @@ def cache_dir() -> Path:
     xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
     base = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".cache"
     return base / "surrogate" / "sil"
-
-
-def find_compiler() -> str | None:
-    """``$CC``, else ``cc``, else ``gcc`` on the PATH; None if there is none."""
-    for name in (os.environ.get("CC"), "cc", "gcc"):
-        if name and shutil.which(name):
-            return shutil.which(name)
-    return None
 
 
 def _uid() -> int | None:
