@@ -4,7 +4,8 @@ The layer order, bottom to top (a module imports only from its own layer or belo
 level or inside a function):
 
 0. infrastructure: ``surrogate.errors``, ``_atomic``, ``_paths``, ``_typedconfig``, ``_pybullet``,
-   ``_plotting``, ``_compiler`` (the system C compiler), ``paper`` (the published constants), ``checks``;
+   ``_plotting``, ``_compiler`` (the system C compiler), ``paper`` (the published
+   constants), ``checks``;
 1. ``crossing_table``: the table type, its schema, policy codes, I/O, validation, fallbacks;
 2. ``control``: the vehicle's controller (speed loop, table lookup, anticipatory decision);
 3. ``sim``: the crossing simulator, which calls the controller;
@@ -32,7 +33,8 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "surrogate"
 HEAVY = ("pandas", "matplotlib", "cvxpy", "sklearn", "scipy")
 LAYERS = (
-    ("errors", "_atomic", "_paths", "_typedconfig", "_pybullet", "_plotting", "_compiler", "paper", "checks"),
+    ("errors", "_atomic", "_paths", "_typedconfig", "_pybullet", "_plotting", "_compiler",
+     "paper", "checks"),
     ("crossing_table",), ("control",), ("sim",), ("doe",), ("surfaces",), ("optimise",),
     ("export",), ("verify",), ("report",), ("stages",), ("pipeline",), ("sensitivity",),
     ("cli", "__main__"),
