@@ -8,8 +8,10 @@ they are; a change that alters an output on purpose updates the committed file
 in the same commit, so the difference is in the history for review.
 """
 
+import os
 import re
 import shutil
+import stat
 import subprocess
 import sys
 from pathlib import Path
@@ -31,7 +33,8 @@ def run_dir(tmp_path_factory):
     shutil.copytree(REPO / "studies", root / "studies")
     shutil.copy(GOLDEN / "study.toml", root / "studies" / "golden.toml")
     proc = subprocess.run([sys.executable, "-m", "surrogate", "run", "studies/golden.toml",
-                           "--quiet"], cwd=root, capture_output=True, text=True)
+                           "--quiet"], cwd=root, capture_output=True, text=True,
+                          preexec_fn=lambda: os.umask(0o022))
     assert proc.returncode == 0, proc.stderr[-3000:]
     return root / "runs" / "golden"
 
@@ -55,3 +58,12 @@ def test_report_text_is_unchanged(run_dir):
     text = _PLOTLY_JS.sub("<script>plotly.js</script>",
                           _IMAGE.sub("data:image", (run_dir / "report.html").read_text()))
     assert text == (GOLDEN / "report.txt").read_text()
+
+
+def test_every_file_of_the_run_has_the_permissions_the_umask_gives(run_dir):
+    """Under umask 022 every file the run writes (exports, report, manifest, stores) is 0644."""
+    files = [p for p in run_dir.rglob("*") if p.is_file()]
+    assert len(files) > 30
+    modes = {p.relative_to(run_dir).as_posix(): oct(stat.S_IMODE(p.stat().st_mode))
+             for p in files}
+    assert {k: m for k, m in modes.items() if m != "0o644"} == {}
