@@ -36,6 +36,10 @@ EXAMPLES = {
         "surrogate run studies/quick.toml --jobs 2",
         "the quick study's whole chain into its run directory; a rerun redoes only what "
         "changed"),
+    "refine": (
+        "surrogate refine studies/refine_quick.toml --jobs 2",
+        "the quick design's chain, then two rounds of 20 trials where the closed loop "
+        "was wrong; rounds.csv holds the error per round"),
     "sensitivity": (
         "surrogate sensitivity studies/sensitivity.toml --dry-run",
         "what the sensitivity study would run, and its cost"),

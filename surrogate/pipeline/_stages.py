@@ -281,6 +281,56 @@ def _verify_run(ctx):
     return report
 
 
+def _refine_on(ctx) -> bool:
+    """Whether the study refines (a [refine] table with a budget, and a verification)."""
+    refine = getattr(ctx.study, "refine", None)
+    return bool(refine is not None and refine.enabled and ctx.study.verify.points > 0)
+
+
+def _refine_run(ctx):
+    import pandas as pd
+
+    from surrogate.optimise import load_fits, load_optimise_config
+    from surrogate.sim.config import load_sim_config
+    from surrogate.stages.refine import RefineInputs, refine_rounds, search_box
+
+    data = _fit_data(ctx)
+    if not isinstance(data, pd.DataFrame):
+        from surrogate.doe import read_dataset
+
+        data = read_dataset(data)
+    fits = ctx.result("fit", "fit", "fits.json")
+    fits = load_fits(fits) if isinstance(fits, (str, Path)) else fits
+    box = {k: v for k, v in fits.design_box.items() if k in ("vc_m_s", "cav_ns_mm", "tau_nm")}
+    sim = _sim_config_file(ctx)
+    inputs = RefineInputs(
+        data=data, fits=fits, table=ctx.result("optimise", "optimise", "table.csv"),
+        verify_csv=ctx.path("verify", "verify.csv"), fit_options=ctx.study.fit,
+        optimise_config=load_optimise_config(ctx.path("config", "optimise.toml")),
+        verify_options=_verify_options(ctx), doe_options=_doe_options(ctx),
+        design_config=load_sim_config(sim) if sim else None,
+        verify_sim_config=_verify_sim_config(ctx), flight=_flight_meta(ctx),
+        box=search_box(box, fits.has_torque_factor),
+        wheel_radius_m=float(ctx.study.optimise["grid"]["wheel_radius_m"]),
+        jobs=None if ctx.scheduler else ctx.jobs, scheduler=ctx.scheduler,
+        progress=False if ctx.quiet else None)
+    return refine_rounds(inputs, ctx.study.refine, ctx.path("refine"))
+
+
+def _refine_inputs(ctx):
+    return _files(ctx, "doe/dataset.csv",
+                  *(["doe/campaign.csv"] if ctx.study.doe.campaign else []),
+                  "fit/fits.json", "optimise/table.csv", "verify/verify.csv",
+                  "verify/verify.summary.json", "config/optimise.toml", "config/simulator.toml",
+                  *(["flight/flight.json", "flight/simulator.toml"] if _flight_on(ctx) else []))
+
+
+def _refine_options(ctx):
+    """The rounds' options and those of the stages each round reruns."""
+    return {"refine": ctx.study.refine.to_dict(), "fit": ctx.study.fit.to_dict(),
+            "verify": _verify_key_options(ctx), "doe": _doe_key_options(ctx)}
+
+
 def _report_run(ctx):
     from surrogate.stages import write_report
 
@@ -335,6 +385,9 @@ STAGES = (
                            *(["flight/simulator.toml"] if _flight_on(c) else [])),
           lambda c: [c.path("verify", "verify.csv")],
           enabled=lambda c: c.study.verify.points > 0, bars=True),
+    Stage("refine", _refine_run, _refine_options, _refine_inputs,
+          lambda c: [c.path("refine", f) for f in ("rounds.csv", "rounds.json", "refine.png")],
+          enabled=_refine_on, bars=True),
     Stage("report", _report_run, lambda c: {}, _report_inputs,
           lambda c: [c.path("report.html")], area=("report", "report.html")),
 )

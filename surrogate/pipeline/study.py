@@ -18,6 +18,8 @@ A study names its run directory and gives one table per stage::
     [export]                        # formats, symbol prefix, build target
     [verify]                        # closed-loop verification: surrogate.verify.VerifyOptions
     [report]                        # the trial drawn in the manner of Figures 5-8
+    [refine]                        # optional rounds of trials where the closed loop is
+                                    # wrong: surrogate.stages.RefineOptions
 
 A stage's table is that stage's options: ``[fit]`` takes every key of
 :class:`~surrogate.stages.FitOptions`, ``[export]`` every key of
@@ -47,6 +49,7 @@ from surrogate.stages.doe import DoeOptions
 from surrogate.stages.export import ExportOptions
 from surrogate.stages.fit import FitOptions
 from surrogate.stages.flight import FlightOptions
+from surrogate.stages.refine import RefineOptions
 from surrogate.verify import VerifyOptions
 
 __all__ = ["Study", "load_study", "STUDY_DEFAULTS", "DoeSection", "ReportSection"]
@@ -120,6 +123,7 @@ class Study:
     report: ReportSection = field(default_factory=ReportSection)
     simulator: dict = field(default_factory=dict)
     optimise: dict = field(default_factory=dict)
+    refine: RefineOptions | None = None
 
     @property
     def run_dir(self) -> Path:
@@ -135,8 +139,9 @@ class Study:
 
     def tables(self) -> dict:
         """Every typed section, resolved, as the plain tables of a study file."""
-        return {name: getattr(self, name).to_dict() if hasattr(getattr(self, name), "to_dict")
-                else to_dict(getattr(self, name)) for name in _SECTIONS}
+        tables = {name: getattr(self, name).to_dict() if hasattr(getattr(self, name), "to_dict")
+                  else to_dict(getattr(self, name)) for name in _SECTIONS}
+        return tables if self.refine is None else {**tables, "refine": self.refine.to_dict()}
 
     def resolve(self, relative: str) -> str:
         """A design reference: a named design stays a name, a file is made absolute."""
@@ -155,6 +160,8 @@ def _named_designs():
 _SECTIONS = {"study": StudySection, "doe": DoeSection, "flight": FlightOptions, "fit": FitOptions,
              "export": ExportOptions, "verify": VerifyOptions, "report": ReportSection}
 _RAW = ("simulator", "optimise")
+#: Sections a study may leave out altogether (None when absent).
+_OPTIONAL = {"refine": RefineOptions}
 
 
 def _unknown(key: str, name: str, known: list[str], source: str) -> InputError:
@@ -204,6 +211,19 @@ def _section(key: str, table: dict, source: str):
     return obj
 
 
+def _optional_section(key: str, cls, table: dict, source: str):
+    """An optional section from its table (unknown keys, types, ranges: one-line errors)."""
+    known = [f.name for f in dataclasses.fields(cls)]
+    for name in table:
+        if name not in known:
+            raise _unknown(key, name, known, source)
+    try:
+        return from_mapping(cls, table, prefix=key, source=source)
+    except InputError as exc:  # the options' own cross-key checks know neither file nor key
+        msg = str(exc)
+        raise InputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+
 def load_study(path: str | Path) -> Study:
     """Read and check a study file.
 
@@ -217,7 +237,7 @@ def load_study(path: str | Path) -> Study:
     """
     p = Path(path)
     data = read_toml(p, "study file", "a study TOML such as studies/quick.toml")
-    known = list(_SECTIONS) + list(_RAW)
+    known = list(_SECTIONS) + list(_RAW) + list(_OPTIONAL)
     kwargs = {}
     for key, value in data.items():
         if key not in known:
@@ -231,6 +251,9 @@ def load_study(path: str | Path) -> Study:
     _check_tables(data, p)
     for key in _SECTIONS:
         kwargs[key] = _section(key, dict(data.get(key, {})), str(p))
+    for key, cls in _OPTIONAL.items():
+        if key in data:
+            kwargs[key] = _optional_section(key, cls, dict(data[key]), str(p))
     study = Study(path=p.resolve(), **kwargs)
     # the simulator and optimiser tables are checked by their own loaders now, so that
     # a bad study fails before anything runs

@@ -10,6 +10,7 @@ them and returns its own object:
 - optimise: :func:`optimise_fits` with ``OptimiseConfig`` -> ``CrossingTable``;
 - export: :func:`write_exports` with :class:`ExportOptions` -> the files written;
 - verify: :func:`verify_closed_loop` with :class:`VerifyOptions` -> ``VerifyReport``;
+- refine: :func:`refine_rounds` with :class:`RefineOptions` -> the rows of rounds.csv;
 - report: :func:`write_report` with the study -> ``report.html``.
 
 The command line (``surrogate doe``, ``fit``, ...) and the pipeline
@@ -21,6 +22,7 @@ from surrogate.stages.doe import DoeOptions, doe_command, plan_doe, run_doe
 from surrogate.stages.export import ExportOptions, write_exports
 from surrogate.stages.fit import FitOptions, fit_dataset, validate_fits, validation_path
 from surrogate.stages.optimise import optimise_fits, table_paths
+from surrogate.stages.refine import RefineOptions, refine_rounds
 from surrogate.stages.report import write_report
 from surrogate.stages.verify import VerifyOptions, verify_closed_loop, verify_paths
 
@@ -30,5 +32,6 @@ __all__ = [
     "optimise_fits", "table_paths",
     "ExportOptions", "write_exports",
     "VerifyOptions", "verify_closed_loop", "verify_paths",
+    "RefineOptions", "refine_rounds",
     "write_report",
 ]
