@@ -221,7 +221,10 @@ def _optional_section(key: str, cls, table: dict, source: str):
         return from_mapping(cls, table, prefix=key, source=source)
     except InputError as exc:  # the options' own cross-key checks know neither file nor key
         msg = str(exc)
-        raise InputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+        if msg.startswith(source):
+            raise
+        named = msg.split(" ", 1)[0] in known
+        raise InputError(f"{source}: {key}.{msg}" if named else f"{source}: {msg}") from None
 
 
 def load_study(path: str | Path) -> Study:
