@@ -37,9 +37,10 @@ from surrogate.surfaces.dataset import (
     prepare_dataset,
     tau_metric,
 )
+from surrogate.surfaces.decision import DecisionMixin, DecisionSet, check_decision_flag
 from surrogate.surfaces.record import SurfaceFit
-from surrogate.surfaces.selection import best_model
-from surrogate.surfaces.terms import TermSet, evaluate_polynomial
+from surrogate.surfaces.selection import best_model, selection_rows
+from surrogate.surfaces.terms import TermSet
 
 __all__ = ["FitSet"]
 
@@ -55,7 +56,7 @@ def _num(x):
     return x if math.isfinite(x) else None
 
 
-class FitSet:
+class FitSet(DecisionMixin):
     """Response surfaces of every metric at every fitted obstacle height.
 
     Build one with :meth:`fit_dataset` or :meth:`from_json`.
@@ -111,7 +112,8 @@ class FitSet:
     @classmethod
     def fit_dataset(cls, df: pd.DataFrame, *, seed: int = 0, cv_folds: int = 5, models=None,
                     metrics=METRICS, normalize: bool = True, robust: str = "off",
-                    nonnegative=(), select: bool = True, gp: bool = False) -> FitSet:
+                    nonnegative=(), select: bool = True, gp: bool = False,
+                    decision: bool = False) -> FitSet:
         """Fit every metric at every obstacle height of a dataset.
 
         Parameters
@@ -139,6 +141,8 @@ class FitSet:
             Score the candidate models of every metric and height.
         gp : bool, default=False
             Include a Gaussian process among the scored candidates.
+        decision : bool, default=False
+            Also fit the decision models (:mod:`surrogate.surfaces.decision`).
 
         Returns
         -------
@@ -146,6 +150,7 @@ class FitSet:
         """
         check_seed(seed)
         check_folds(cv_folds)
+        check_decision_flag(decision)
         data = prepare_dataset(df, metrics)
         fits, frames = fit_levels(
             data, seed=seed, cv_folds=cv_folds, models=models, normalize=normalize,
@@ -178,6 +183,8 @@ class FitSet:
                 for row in loho.to_dict(orient="records")
             ],
         }
+        if decision:
+            fs._decision = DecisionSet.build(data, fs, seed=seed, cv_folds=cv_folds)
         logger.info("fitted %d surfaces at %d heights (%d trials excluded)",
                     len(fits), fs.ho_levels_m.size, info["source"]["n_excluded"])
         return fs
@@ -296,10 +303,13 @@ class FitSet:
         Returns
         -------
         ndarray of shape (n,)
+            The decision model's when the fits have one that beat the
+            polynomials (:meth:`predict_reference` is the polynomials').
         """
         X = self._X(metric, X)
-        exps, coef = self.polynomial(metric, ho_m)
-        return evaluate_polynomial(exps, coef, X)
+        if self._uses_decision(metric, ho_m):
+            return self._decision.predict(metric, ho_m, X)
+        return self.predict_reference(metric, ho_m, X)
 
     def predict_interval(self, metric: str, ho_m: float, X, level: float = 0.95,
                          kind: str = "observation"):
@@ -307,12 +317,16 @@ class FitSet:
 
         Between two fitted heights the bounds of the two fits are
         interpolated linearly (see :mod:`surrogate.surfaces.between`).
+        ``kind="conformal"``: the decision model's CV+ bounds (see
+        :attr:`interval_kinds`).
 
         Returns
         -------
         low, high : ndarray of shape (n,)
         """
         X = self._X(metric, X)
+        if kind == "conformal":
+            return self._conformal_interval(metric, ho_m, X, level)
         a, b, lam = bracket(self._levels, ho_m)
         lo_a, hi_a = self._fits[(metric, float(self._levels[a]))].predict_interval(X, level, kind)
         if a == b:
@@ -424,24 +438,11 @@ class FitSet:
             "selection": {"rows": self._selection_rows()},
             "fits": [f.to_dict() for f in self.entries],
             "outcomes": [o.to_dict() for o in self.outcomes],
+            **self._decision_payload(),
         }
 
     def _selection_rows(self) -> list:
-        keep = ("metric", "ho_m", "model", "best", "best_cv_rmse", "reference",
-                "reference_cv_rmse", "reference_is_best")
-        rows = []
-        for row in self.selection_table().to_dict(orient="records"):
-            out = {}
-            for k in keep:
-                v = row[k]
-                if isinstance(v, (bool, np.bool_)):
-                    out[k] = bool(v)
-                elif isinstance(v, (float, np.floating)):
-                    out[k] = _num(v)
-                else:
-                    out[k] = v
-            rows.append(out)
-        return rows
+        return selection_rows(self.selection_table())
 
     @classmethod
     def from_dict(cls, payload: dict) -> FitSet:
@@ -461,6 +462,7 @@ class FitSet:
                 info=payload.get("info", {}),
                 outcomes=outcomes,
             )
+            fs._load_decision(payload)
             check_fit_contract(fs)
             return fs
         except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError,

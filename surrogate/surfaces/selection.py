@@ -28,6 +28,7 @@ from surrogate.surfaces.estimator import PolynomialSurface
 from surrogate.surfaces.terms import CANDIDATE_MODELS, poly_terms
 
 __all__ = [
+    "selection_rows",
     "CANDIDATE_MODELS",
     "TAU_CANDIDATE_MODELS",
     "GP_NAME",
@@ -126,3 +127,24 @@ def best_model(scores: dict) -> str | None:
     low = min(finite.values())
     tied = [k for k, v in finite.items() if v <= low * (1 + 1e-9)]
     return min(tied, key=lambda k: (_n_terms(k), finite[k]))
+
+
+_KEEP = ("metric", "ho_m", "model", "best", "best_cv_rmse", "reference", "reference_cv_rmse",
+         "reference_is_best")
+
+
+def selection_rows(table) -> list:
+    """The FITS.json rows of a ``FitSet.selection_table()`` (JSON types, NaN as null)."""
+    rows = []
+    for row in table.to_dict(orient="records"):
+        out = {}
+        for k in _KEEP:
+            v = row[k]
+            if isinstance(v, (bool, np.bool_)):
+                out[k] = bool(v)
+            elif isinstance(v, (float, np.floating)):
+                out[k] = float(v) if math.isfinite(float(v)) else None
+            else:
+                out[k] = v
+        rows.append(out)
+    return rows
