@@ -103,7 +103,8 @@ def _features(rows: pd.DataFrame, radius_m: float) -> np.ndarray:
 def candidate(name: str, metric: str, forms: dict, seed: int):
     """The unfitted estimator of candidate ``name`` for base metric ``metric``."""
     if name == "polynomial":
-        return PooledPolynomial(forms["hold"], forms["constant"])
+        return PooledPolynomial(forms["hold"], forms["constant"],
+                                nonnegative=bool(forms.get("nonnegative", False)))
     if name == "flexible":
         return flexible_model(seed)
     if metric == "cdwo_s":
@@ -217,6 +218,7 @@ class DecisionSet:
                         for kind, name in (("hold", m), ("constant", m + TAU_SUFFIX))}
             if not forms[m]["constant"]:
                 forms[m]["constant"] = "poly111"
+            forms[m]["nonnegative"] = m in fits.info.get("settings", {}).get("nonnegative", ())
             y = rows[m].to_numpy(float)
             keep = np.isfinite(y)
             X, y, ho = _features(rows[keep], radius_m), y[keep], rows["ho_m"][keep].to_numpy()
@@ -297,7 +299,7 @@ class DecisionSet:
     def to_dict(self) -> dict:
         """The payload: settings, selection, scores and training rows (no pickles)."""
         def forms(v):
-            return v if isinstance(v, str) else [[h, f] for h, f in v]
+            return v if isinstance(v, (str, bool)) else [[h, f] for h, f in v]
 
         return {
             "candidates": list(CANDIDATES), "conformal_levels": list(CONFORMAL_LEVELS),
@@ -314,7 +316,9 @@ class DecisionSet:
     def from_dict(cls, payload: dict) -> DecisionSet:
         """Refit the chosen models of a :meth:`to_dict` payload."""
         def forms(v):
-            return v if isinstance(v, str) else tuple((float(h), str(f)) for h, f in v)
+            if isinstance(v, (str, bool)):
+                return v
+            return tuple((float(h), str(f)) for h, f in v)
 
         for m, name in payload["chosen"].items():
             if name not in CANDIDATES:

@@ -86,6 +86,10 @@ class PooledPolynomial(RegressorMixin, BaseEstimator):
     constant_model : str or tuple of (float, str), default="poly321"
         Form of the constant-torque rows ``(vc, c_AV, tau)``.
     normalize : bool, default=True
+    nonnegative : bool, default=False
+        Constrain the hold-speed polynomials to be >= 0 over their data box
+        (the fit's ``nonnegative`` option, which constrains two-variable
+        models only).
 
     Attributes
     ----------
@@ -108,12 +112,15 @@ class PooledPolynomial(RegressorMixin, BaseEstimator):
         "hold_model": [str, tuple],
         "constant_model": [str, tuple],
         "normalize": ["boolean"],
+        "nonnegative": ["boolean"],
     }
 
-    def __init__(self, hold_model="poly22", constant_model="poly321", *, normalize=True):
+    def __init__(self, hold_model="poly22", constant_model="poly321", *, normalize=True,
+                 nonnegative=False):
         self.hold_model = hold_model
         self.constant_model = constant_model
         self.normalize = normalize
+        self.nonnegative = nonnegative
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -128,7 +135,9 @@ class PooledPolynomial(RegressorMixin, BaseEstimator):
             fits = []
             for h in levels:
                 at = rows & (heights == h)
-                est = PolynomialSurface(_forms(form, float(h)), normalize=self.normalize)
+                floor = 0.0 if self.nonnegative and flag == 1.0 else None
+                est = PolynomialSurface(_forms(form, float(h)), normalize=self.normalize,
+                                        prediction_min=floor)
                 fits.append(est.fit(X[at][:, cols], y[at]))
             if levels.size:
                 self.surfaces_[flag] = (levels, fits, cols)
@@ -171,7 +180,7 @@ class RegimeRegressor(RegressorMixin, BaseEstimator):
         Predict the more likely regime's value, or the probability-weighted
         mean of the two (a value neither regime gives, between two modes).
     random_state : int, default=0
-    min_regime : int, default=8
+    min_regime : int, default=4
         A regime with fewer training rows is not modelled: one forest on all.
 
     Attributes
@@ -200,7 +209,7 @@ class RegimeRegressor(RegressorMixin, BaseEstimator):
     }
 
     def __init__(self, threshold=None, *, log_low=False, combine="likely", random_state=0,
-                 min_regime=8):
+                 min_regime=4):
         self.threshold = threshold
         self.log_low = log_low
         self.combine = combine
