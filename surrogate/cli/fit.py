@@ -45,6 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--select", action=argparse.BooleanOptionalAction,
                         **option("select"))
     parser.add_argument("--gp", action=argparse.BooleanOptionalAction, **option("gp"))
+    parser.add_argument("--decision", action=argparse.BooleanOptionalAction,
+                        **option("decision"))
     parser.add_argument("--figures", metavar="DIR",
                         help="write surface, parity and residual figures (PNG) to DIR")
     parser.add_argument("--coefficients", action="store_true",
@@ -144,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
     options = FitOptions(seed=args.seed, cv_folds=args.cv_folds,
                          models=_parse_models(args.model), robust=args.robust,
                          normalize=args.normalize, select=args.select, gp=args.gp,
+                         decision=args.decision,
                          **({"nonnegative": tuple(args.nonnegative)} if args.nonnegative
                             else {}))
     from surrogate.pipeline._activity import activity

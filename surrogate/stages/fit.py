@@ -36,6 +36,8 @@ class FitOptions(ConfigMapping):
     select: bool = spec(True, doc="Score the candidate models (poly11..poly33) of every "
                                   "metric and height.")
     gp: bool = spec(False, doc="Also score a Gaussian process in the model selection.")
+    decision: bool = spec(False, doc="Also fit the decision models (pooled polynomial, forest "
+                                     "and regime candidates chosen by CV, CV+ intervals).")
 
     def __post_init__(self):
         models = dict(self.models.items() if isinstance(self.models, Mapping) else self.models)
@@ -151,7 +153,7 @@ def fit_dataset(data, options: FitOptions | None = None, *, out=None, figures=No
     fs = FitSet.fit_dataset(
         df, seed=opts.seed, cv_folds=opts.cv_folds, models=dict(opts.models),
         normalize=opts.normalize, robust=opts.robust, nonnegative=opts.nonnegative,
-        select=opts.select, gp=opts.gp,
+        select=opts.select, gp=opts.gp, decision=opts.decision,
     )
     if figures is not None:  # figures first: no FITS.json without its figures
         from surrogate.surfaces.plots import write_figures
