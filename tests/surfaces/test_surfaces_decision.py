@@ -134,5 +134,6 @@ def test_two_means_threshold_splits_two_groups():
 
 
 @parametrize_with_checks([RegimeRegressor(), RegimeRegressor(0.0, combine="weighted")])
-def test_regime_regressor_is_a_scikit_learn_estimator(estimator, check):
+def test_regime_regressor_is_a_scikit_learn_estimator(estimator, check, monkeypatch):
+    monkeypatch.setenv("SCIPY_ARRAY_API", "1")  # run the NumPy array-API check, not skip it
     check(estimator)
