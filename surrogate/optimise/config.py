@@ -19,6 +19,7 @@ from surrogate._typedconfig import ConfigMapping, read_toml, spec, typed
 from surrogate.crossing_table import MOTOR_TORQUE_LIMIT_NM, check_breakpoints, table_limits
 from surrogate.errors import InputError
 from surrogate.paper import CAV_MAX_NS_MM, CAV_MIN_NS_MM, WHEEL_RADIUS_M
+from surrogate.surfaces.interval_kind import INTERVAL_CHOICES
 
 __all__ = [
     "GridConfig",
@@ -153,6 +154,12 @@ class ConstraintConfig:
         choices=("none", "prediction"),
     )
     level: float = spec(0.95, doc="Level of the prediction bound.", range=(0.5, 0.9999))
+    interval: str = spec(
+        "auto", doc="Prediction interval of the robust rules (the travel bound, the gain "
+        "over the baseline): 'observation' (prediction +- t s), 'conformal' (the fits' "
+        "cross-conformal CV+ interval), 'auto' (conformal where the fits hold it, else "
+        "observation).", choices=INTERVAL_CHOICES,
+    )
     margin_m: float = spec(0.0, doc="Extra constant safety margin.", range=(0.0, None))
     margin_points: int = spec(
         65, doc="Points over the damper range at which the prediction bound is sampled.",

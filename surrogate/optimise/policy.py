@@ -23,13 +23,12 @@ The cell's ``tau_max_nm`` is then the smaller of τ_grip at its c_AV and the
 quasi-static bound, and ``binding`` says ``grip`` where the chosen torque is
 at τ_grip or the point the cell would take without the grip bound is a
 constant torque it excludes (the reason says so where the bound leaves the
-cell nothing admissible); fits without them (older fits, data without the grip columns) change
-nothing. The objectives (ΔEc,
-``|pitch rate at t2|``, ``-CDWO``) are normalised by their range over the
-admissible points of *both* policies of the cell and scalarised (weighted sum
-or achievement function); the cell takes the best point of either policy, a
-tie going to hold-speed. The search is a dense grid (``n_cav`` x ``n_tau``
-points; hold-speed ``n_cav``), evaluated exactly on the surrogates.
+cell nothing admissible); fits without them (older fits, data without the grip columns)
+change nothing. The objectives (ΔEc, ``|pitch rate at t2|``, ``-CDWO``) are normalised by
+their range over the admissible points of *both* policies of the cell and scalarised
+(weighted sum or achievement function); the cell takes the best point of either policy, a
+tie going to hold-speed. The search is a dense grid (``n_cav`` x ``n_tau`` points;
+hold-speed ``n_cav``), evaluated exactly on the surrogates.
 
 The table must not do worse than the vehicle without it. The baseline is the
 paper's setting before a crossing: maximum damping, hold-speed. Where the
@@ -37,14 +36,16 @@ baseline is admissible, a cell takes its optimum only if the optimum's
 predicted gain over the baseline on the scalarised objective exceeds the
 one-sided bound (``constraint.improvement_level``, default 95 %) of the
 prediction error of that gain: the objectives' prediction intervals
-(observation, normalised like the objectives, errors taken as independent);
-otherwise it keeps the baseline (``binding`` says ``baseline``). The per-cell
-normalisation (lo, hi of each objective) goes into ``meta["normalisation"]``,
-so that a closed-loop score uses the table's own. When the fits hold the
-landing pitch, the table reports the predicted ``landing_pitch_deg`` of each
-cell's choice: the pitch at a landing on the wheels (the surfaces are fitted
-on those), not a prediction that the vehicle lands on them (that is
-``1 - p_tip`` and the crossing probability).
+(normalised like the objectives, errors taken as independent); otherwise it keeps the
+baseline (``binding`` says ``baseline``). Both robust rules, the travel bound and the
+gain, use the interval of ``constraint.interval`` (``"auto"``: the fits' conformal
+interval where they hold it, else the observation interval; ``meta["interval_kind"]``
+says which). The per-cell normalisation (lo, hi of each objective) goes into
+``meta["normalisation"]``, so that a closed-loop score uses the table's own. When the
+fits hold the landing pitch, the table reports the predicted ``landing_pitch_deg`` of
+each cell's choice: the pitch at a landing on the wheels (the surfaces are fitted on
+those), not a prediction that the vehicle lands on them (that is ``1 - p_tip`` and the
+crossing probability).
 
 A cell with no admissible point (or a speed no crossing trial of its height
 reached) gets the fallback: c_AV of ``fallback.cav``, the hold-speed policy,
@@ -121,7 +122,7 @@ def has_policies(fits) -> bool:
                for p in (POLICY_CONSTANT, POLICY_HOLD))
 
 
-def _evaluate(fits, ho, X, policy, cfg, limit, landing):
+def _evaluate(fits, ho, X, policy, cfg, limit, landing, kind="observation"):
     suffix = "@tau" if policy == POLICY_CONSTANT else ""
     pm = pitch_metric(fits)
     out = {m: np.asarray(fits.predict(m + suffix, ho, X), float)
@@ -129,7 +130,7 @@ def _evaluate(fits, ho, X, policy, cfg, limit, landing):
     c = cfg.constraint
     hi = out[DXW]
     if c.margin == "prediction":
-        _, hi = fits.predict_interval(DXW + suffix, ho, X, level=c.level, kind="observation")
+        _, hi = fits.predict_interval(DXW + suffix, ho, X, level=c.level, kind=kind)
         hi = np.asarray(hi, float)
     out["dxw_bound"] = hi + c.margin_m
     # the classifiers see the commanded torque; the surfaces the applied mean torque
@@ -153,18 +154,18 @@ def _scalarise(Fn, cfg):
     return d.max(axis=-1) + m.rho * d.sum(axis=-1)
 
 
-def _half_widths(fits, ho, X, policy, level):
-    """Half-widths (n, 3) of the objectives' two-sided observation intervals at
+def _half_widths(fits, ho, X, policy, level, kind="observation"):
+    """Half-widths (n, 3) of the objectives' two-sided intervals of ``kind`` at
     ``level`` (ΔEc, pitch rate, CDWO: the same for |pitch| and -CDWO)."""
     suffix = "@tau" if policy == POLICY_CONSTANT else ""
     out = []
     for m in (DELTA_EC, pitch_metric(fits), CDWO):
-        lo, hi = fits.predict_interval(m + suffix, ho, X, level=level, kind="observation")
+        lo, hi = fits.predict_interval(m + suffix, ho, X, level=level, kind=kind)
         out.append(0.5 * (np.asarray(hi, float) - np.asarray(lo, float)))
     return np.stack(out, axis=-1)
 
 
-def _significant_gain(fits, ho, x_opt, pol, x_base, f_opt, f_base, lo, span, cfg):
+def _significant_gain(fits, ho, x_opt, pol, x_base, f_opt, f_base, lo, span, cfg, kind):
     """Whether the optimum's predicted gain over the baseline exceeds the one-sided
     ``improvement_level`` bound of its prediction error, and the baseline's score."""
     from scipy.stats import norm
@@ -177,8 +178,8 @@ def _significant_gain(fits, ho, x_opt, pol, x_base, f_opt, f_base, lo, span, cfg
         return gain > 0.0, float(g_base)
     # sigma of each objective from its 95 % interval, normalised like the objective
     z95 = norm.ppf(0.975)
-    s_opt = _half_widths(fits, ho, x_opt[None, :], pol, 0.95)[0] / z95 / span
-    s_base = _half_widths(fits, ho, x_base[None, :], POLICY_HOLD, 0.95)[0] / z95 / span
+    s_opt = _half_widths(fits, ho, x_opt[None, :], pol, 0.95, kind)[0] / z95 / span
+    s_base = _half_widths(fits, ho, x_base[None, :], POLICY_HOLD, 0.95, kind)[0] / z95 / span
     w = np.asarray(cfg.method.weights, float)
     sd = float(np.sqrt(np.sum(w**2 * (s_opt**2 + s_base**2))))
     return gain > float(norm.ppf(level) * sd), float(g_base)
@@ -249,7 +250,7 @@ class _PolicyCells:
 
     def __init__(self, fits, cfg, setup):
         self.fits, self.cfg = fits, cfg
-        self.limit = setup.dxw_limit
+        self.limit, self.kind = setup.dxw_limit, setup.interval_kind
         self.landing = LANDING in fits.metrics and _tau(LANDING) in fits.metrics
         box = dict(fits.design_box).get(TAU, (0.0, cfg.torque.motor_limit_nm))
         self.tau_lo = max(0.0, float(box[0]))
@@ -276,9 +277,9 @@ class _PolicyCells:
         """Every point of every cell at height ``h``, evaluated for both policies."""
         cfg = self.cfg
         oc, Fc, okc = _evaluate(self.fits, h, self.Xc, POLICY_CONSTANT, cfg, self.limit,
-                                self.landing)
+                                self.landing, self.kind)
         oh, Fh, okh = _evaluate(self.fits, h, self.Xh, POLICY_HOLD, cfg, self.limit,
-                                self.landing)
+                                self.landing, self.kind)
         dbox = self.box_at(h) if self.box_at else {}
         okc_ungripped, tau_grip = okc, None
         if self.grip is not None:
@@ -321,8 +322,8 @@ class _PolicyCells:
         """``best``, or the baseline ``kb`` where the gain over it is not significant."""
         _, pol_b, k_b = best
         X_b, F_b = (self.Xc, e["Fc"]) if pol_b == POLICY_CONSTANT else (self.Xh, e["Fh"])
-        sig, base_val = _significant_gain(self.fits, e["h"], X_b[k_b], pol_b, self.Xh[kb],
-                                          F_b[k_b], e["Fh"][kb], lo, span, self.cfg)
+        sig, base_val = _significant_gain(self.fits, e["h"], X_b[k_b], pol_b, self.Xh[kb], F_b[k_b],
+                                          e["Fh"][kb], lo, span, self.cfg, self.kind)
         return (best, False) if sig else ((base_val, POLICY_HOLD, kb), True)
 
     def cell(self, e: dict, i: int, v: float):
@@ -455,7 +456,7 @@ def _policy_meta(fits, cfg, grid: _PolicyCells, frame, counts, n_guarded, elapse
             "infeasible_cell_cav": cfg.fallback.cav, "torque_policy": POLICY_HOLD,
         },
         "units": units, "n_cells": len(frame), "n_infeasible": int((~frame["feasible"]).sum()),
-        "n_cells_conic": 0, "elapsed_s": elapsed, "smoothing": None,
+        "n_cells_conic": 0, "elapsed_s": elapsed, "smoothing": None, "interval_kind": grid.kind,
     })
     return meta
 

@@ -71,6 +71,7 @@ from surrogate.optimise.problem import (
     torque_bounds,
 )
 from surrogate.optimise.smooth import smooth_table
+from surrogate.surfaces.interval_kind import resolve_interval_kind
 
 __all__ = ["optimise_table", "cell_problems", "choose"]
 
@@ -107,6 +108,7 @@ class _Setup:
         self.tau_box = box.get(TAU) if self.tau_optimised else None
         lim = cfg.constraint.dxw_limit_m
         self.dxw_limit = float(fits.dxw_limit_m if lim is None else lim)
+        self.interval_kind = resolve_interval_kind(fits, cfg.constraint.interval)
         if not math.isfinite(self.dxw_limit) or self.dxw_limit <= 0:
             raise InputError(f"dxw limit must be a positive number of metres, got "
                              f"{self.dxw_limit}; set constraint.dxw_limit_m")
@@ -138,7 +140,8 @@ class _Setup:
             cols = {VC: V.ravel(), CAV: A.ravel()}
             X = np.stack([cols[n] for n in names], axis=1)
             pred = np.asarray(self.fits.predict(DXW, ho, X), float)
-            _, high = self.fits.predict_interval(DXW, ho, X, level=c.level, kind="observation")
+            _, high = self.fits.predict_interval(DXW, ho, X, level=c.level,
+                                                 kind=self.interval_kind)
             half = (np.asarray(high, float) - pred).reshape(vc.size, cav.size)
             if not np.all(np.isfinite(half)):
                 raise InputError(f"prediction bound of {DXW!r} at hO = {ho:g} m is not finite")
@@ -330,6 +333,7 @@ def _meta(fits, cfg: OptimiseConfig, st: _Setup, frame, sols, elapsed, smooth_re
         "n_cells_conic": sum(1 for s in sols.values() if s.extra.get("solver") == "conic"),
         "elapsed_s": elapsed,
         "smoothing": smooth_report,
+        "interval_kind": st.interval_kind,
     })
     return meta
 

@@ -9,8 +9,14 @@ the between-heights scheme) and compared with the observations:
   all held-out observations (range-normalised, comparable across metrics
   and across bands);
 * ``mae``, ``bias`` (mean of prediction minus observation);
-* ``coverage95`` -- share of observations inside the 95 % observation
-  prediction bounds (near 0.95 when the error model holds).
+* ``coverage95`` -- share of observations inside the 95 % prediction
+  bounds of ``interval_kind`` (near 0.95 when the interval is right), with
+  its Wilson 95 % interval ``coverage95_lo``, ``coverage95_hi``, the mean
+  width of the bounds ``width95_mean`` and ``in_range``: the coverage lies
+  in [0.90, 0.99] (empty below 20 trials, too few to tell). The kind is
+  resolved by :func:`~surrogate.surfaces.interval_kind.resolve_interval_kind`
+  (``"auto"``: the conformal interval where the fits hold it, else the
+  observation interval), as the optimiser's robust rules resolve it.
 
 One row per metric over all heights (``ho_low_m`` and ``ho_high_m`` NaN),
 then one per band of heights: the trials at a fitted height form the band
@@ -33,12 +39,16 @@ from surrogate.surfaces.dataset import (
     is_tau_metric,
     lands_on_wheels,
 )
+from surrogate.surfaces.interval_kind import resolve_interval_kind
 
 __all__ = ["frame_predictions", "validate_heldout", "VALIDATION_COLUMNS"]
 
 VALIDATION_COLUMNS = (
     "metric", "ho_low_m", "ho_high_m", "n", "rmse", "nrmse", "mae", "bias", "coverage95",
+    "coverage95_lo", "coverage95_hi", "width95_mean", "in_range", "interval_kind",
 )
+_COVERAGE_RANGE = (0.90, 0.99)  # that of a right 95 % interval
+_MIN_TRIALS = 20
 
 
 def _data_columns(metric: str):
@@ -47,20 +57,23 @@ def _data_columns(metric: str):
     return ["vc_m_s", "cav_ns_mm"], metric
 
 
-def frame_predictions(fitset, df: pd.DataFrame, metric: str):
+def frame_predictions(fitset, df: pd.DataFrame, metric: str, kind: str = "auto"):
     """Predictions of ``metric`` for the trials of ``df`` it applies to.
 
     Rows used: status ``"ok"`` (if the column exists), ``ho_m`` inside the
     fitted range and, for the two-variable models of a data set with a
     torque factor, hold-speed trials when there are any.
 
+    ``kind`` is the interval's (see :func:`resolve_interval_kind`).
+
     Returns
     -------
     pandas.DataFrame
-        Columns ``ho_m, y, yhat, low, high`` (95 % observation bounds) and
+        Columns ``ho_m, y, yhat, low, high`` (95 % bounds of ``kind``) and
         ``exceeds`` (``dxw_exceeds_limit`` when present), indexed like ``df``.
     """
     cols, target = _data_columns(metric)
+    kind = resolve_interval_kind(fitset, kind, option="the validation's interval kind")
     for col in ["ho_m", *cols, target]:
         if col not in df.columns:
             raise InputError(
@@ -88,7 +101,7 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str):
     for h, group in rows.groupby(rows["ho_m"].astype(float)):
         X = group[cols].to_numpy(dtype=float)
         out.loc[group.index, "yhat"] = fitset.predict(metric, h, X)
-        low, high = fitset.predict_interval(metric, h, X)
+        low, high = fitset.predict_interval(metric, h, X, level=0.95, kind=kind)
         out.loc[group.index, "low"] = low
         out.loc[group.index, "high"] = high
     if "dxw_exceeds_limit" in rows.columns:
@@ -98,7 +111,24 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str):
     return out
 
 
-def _scores(metric, band, part, span=None):
+def _coverage(part) -> dict:
+    """The coverage of the bounds over the trials of ``part`` and its Wilson 95 % interval."""
+    inside = (part.y >= part.low) & (part.y <= part.high)
+    n, k = int(len(part)), int(inside.sum())
+    lo = hi = float("nan")
+    if n:
+        from scipy.stats import binomtest
+
+        ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        lo, hi = float(ci.low), float(ci.high)
+    cov = k / n if n else float("nan")
+    return {"coverage95": cov, "coverage95_lo": lo, "coverage95_hi": hi,
+            "width95_mean": float(np.mean(part.high - part.low)) if n else float("nan"),
+            "in_range": (bool(_COVERAGE_RANGE[0] <= cov <= _COVERAGE_RANGE[1])
+                         if n >= _MIN_TRIALS else None)}
+
+
+def _scores(metric, band, part, span=None, kind="observation"):
     e = part.yhat - part.y
     y = part.y
     rmse = float(np.sqrt(np.mean(e**2)))
@@ -113,12 +143,17 @@ def _scores(metric, band, part, span=None):
         "nrmse": rmse / span if span > 0 else float("nan"),
         "mae": float(np.mean(np.abs(e))),
         "bias": float(np.mean(e)),
-        "coverage95": float(np.mean((y >= part.low) & (y <= part.high))),
+        **_coverage(part),
+        "interval_kind": kind,
     }
 
 
-def validate_heldout(fitset, df: pd.DataFrame):
-    """RMSE and normalised RMSE of every metric on held-out trials.
+def validate_heldout(fitset, df: pd.DataFrame, kind: str = "auto"):
+    """RMSE, normalised RMSE and interval coverage of every metric on held-out trials.
+
+    ``kind`` is the interval's: ``"auto"`` (the conformal interval where the
+    fits hold it, else the observation interval), ``"observation"`` or
+    ``"conformal"``.
 
     Returns
     -------
@@ -131,9 +166,10 @@ def validate_heldout(fitset, df: pd.DataFrame):
     """
     if "ho_m" not in df.columns:
         raise InputError("held-out data has no column 'ho_m'; give a dataset CSV")
+    kind = resolve_interval_kind(fitset, kind, option="the validation's interval kind")
     rows = []
     for metric in fitset.metrics:
-        pred = frame_predictions(fitset, df, metric)
+        pred = frame_predictions(fitset, df, metric, kind)
         bad = pred.y.isna()
         if bad.any():
             raise InputError(
@@ -144,12 +180,12 @@ def validate_heldout(fitset, df: pd.DataFrame):
         if pred.empty:
             continue
         span = float(pred.y.max() - pred.y.min())
-        rows.append(_scores(metric, (float("nan"), float("nan")), pred, span))
+        rows.append(_scores(metric, (float("nan"), float("nan")), pred, span, kind))
         levels = fitset.ho_levels_m
         bands = [bracket(levels, h)[:2] for h in pred.ho_m]
         pred = pred.assign(lo=[levels[a] for a, _ in bands], hi=[levels[b] for _, b in bands])
         for (lo, hi), part in pred.groupby(["lo", "hi"]):
-            rows.append(_scores(metric, (float(lo), float(hi)), part, span))
+            rows.append(_scores(metric, (float(lo), float(hi)), part, span, kind))
     if not rows:
         raise InputError(
             f"held-out data has no trial of status 'ok' inside the fitted heights "

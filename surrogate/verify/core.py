@@ -23,8 +23,9 @@ on the scalarised objective it minimised
 metric's improvement, crossing, travel-overrun and tip-over rates, and the
 closed-loop prediction error of every surrogate (in all and between each pair
 of fitted heights; the landing pitch's over the points that landed on their
-wheels, the trials its surfaces are fitted on). An optional sweep repeats a
-subset of the points at other noise levels and damper lags.
+wheels, the trials its surfaces are fitted on) and the coverage of the
+surrogates' 95 % intervals on the same points (:mod:`surrogate.verify.coverage`).
+An optional sweep repeats a subset of the points at other noise levels and damper lags.
 
 A table that carries a flight law (``meta["flight"]``) runs it in the table's
 closed loop from take-off to touchdown (the exported C every control period with
@@ -48,6 +49,7 @@ from surrogate.checks import check_seed
 from surrogate.control import ControllerSpec, table_fallbacks
 from surrogate.crossing_table import check_table
 from surrogate.errors import InputError
+from surrogate.verify.coverage import interval_coverage, predict_intervals, verify_interval_kind
 from surrogate.verify.frames import (
     EXTRA_METRICS,
     IMPROVEMENTS,
@@ -334,6 +336,17 @@ def _sweep_rows(df, vc, ho, levels, m_sweep, per_level, base_rows, scorer, seed,
     return out
 
 
+def _coverage(df, fits, table, pred, compared, wheel_radius_m):
+    """The coverage of the fits' 95 % intervals at the points (None without fits)."""
+    if fits is None:
+        return None
+    kind = verify_interval_kind(fits, table)
+    cols = [df[c].to_numpy(float) for c in ("vc_m_s", "ho_m", "cav_ns_mm", "tau_nm")]
+    intervals = predict_intervals(fits, *cols, tuple(pred), kind)
+    return interval_coverage(df, intervals, compared, np.asarray(fits.ho_levels_m, float),
+                             wheel_radius_m, kind)
+
+
 def _summary(df, fits, table, opts, levels, m_sweep, per_level, base_rows, scorer,
              lookup_kind, cav_max, wheel_radius_m):
     """The summary mapping of the run and its sweep rows (prediction columns added to ``df``)."""
@@ -348,6 +361,7 @@ def _summary(df, fits, table, opts, levels, m_sweep, per_level, base_rows, score
     perr_bands = ({} if fits is None else
                   error_by_band(df, compared, pred, np.asarray(fits.ho_levels_m, float),
                                 wheel_radius_m))
+    coverage = _coverage(df, fits, table, pred, compared, wheel_radius_m)
     ok = (df["status"] == "ok").to_numpy() & (df["status_baseline"] == "ok").to_numpy()
     nw = fraction(df["no_worse"].to_numpy(bool))
     si = mean_ci(df.loc[ok, "improvement_score"], seed)
@@ -374,6 +388,7 @@ def _summary(df, fits, table, opts, levels, m_sweep, per_level, base_rows, score
         "policy_constant_fraction": float((df["torque_policy"] == "constant").mean()),
         "prediction_error": perr,
         "prediction_error_by_band": perr_bands,
+        "interval_coverage": coverage,
         "baseline": f"c_AV = {cav_max:g} N s/mm (maximum damping), hold-speed torque, "
                     "through the same closed loop",
         "tie_tolerance": TIE_TOLERANCE,

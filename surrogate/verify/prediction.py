@@ -10,7 +10,7 @@ from surrogate.export import lookup
 from surrogate.verify.frames import LANDING
 from surrogate.verify.intervals import bootstrap_mean_interval
 
-__all__ = ["predict", "prediction_errors", "error_by_band", "metric_name"]
+__all__ = ["predict", "prediction_errors", "error_by_band", "height_bands", "metric_name"]
 
 
 def metric_name(fits, m, constant):
@@ -59,23 +59,29 @@ def _relative_error(actual, predicted) -> float:
                  / max(float(np.abs(actual[keep]).mean()), 1e-300))
 
 
+def height_bands(ho_m, levels_m, wheel_radius_m) -> dict:
+    """The points between each pair of fitted heights: ``{name: mask}``, the name in % of
+    the wheel radius (the lowest band closed, the others open below)."""
+    h = np.asarray(ho_m, float)
+    out = {}
+    for i, (a, b) in enumerate(zip(levels_m[:-1], levels_m[1:], strict=True)):
+        name = f"{100 * a / wheel_radius_m:.0f}-{100 * b / wheel_radius_m:.0f} % wr"
+        out[name] = (h <= b) & ((h >= a) if i == 0 else (h > a))
+    return out
+
+
 def error_by_band(df, compared, pred, levels_m, wheel_radius_m) -> dict:
     """Relative prediction error of each metric between each pair of fitted heights
     (``compared[m]``: the points where metric ``m`` is compared; ``n``: the points of the
     band that were simulated)."""
-    h = df["ho_m"].to_numpy(float)
     t_ok = (df["status"] == "ok").to_numpy()
     out = {}
-    for i, (a, b) in enumerate(zip(levels_m[:-1], levels_m[1:], strict=True)):
-        band = (h <= b) & ((h >= a) if i == 0 else (h > a))
-        name = f"{100 * a / wheel_radius_m:.0f}-{100 * b / wheel_radius_m:.0f} % wr"
+    for name, band in height_bands(df["ho_m"], levels_m, wheel_radius_m).items():
         out[name] = {"n": int((band & t_ok).sum()), **{
             m: _relative_error(df.loc[band & compared[m], m].to_numpy(float),
                                np.asarray(p, float)[band & compared[m]])
             for m, p in pred.items()}}
     return out
-
-
 
 
 def prediction_errors(df, pred, seed: int) -> tuple[dict, dict]:

@@ -80,4 +80,8 @@ class VerifyReport:
             errs = ", ".join(f"{m} {100 * v:.1f}%" for m, v in d.items()
                              if m != "n" and math.isfinite(v))
             lines.append(f"  rel. mean abs prediction error at {band} (n {d['n']}): {errs}")
+        if s.get("interval_coverage"):
+            from surrogate.verify.coverage import coverage_lines
+
+            lines += coverage_lines(s["interval_coverage"])
         return "\n".join(lines)
