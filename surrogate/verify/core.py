@@ -337,8 +337,9 @@ def _sweep_rows(df, vc, ho, levels, m_sweep, per_level, base_rows, scorer, seed,
 
 
 def _coverage(df, fits, table, pred, compared, wheel_radius_m):
-    """The coverage of the fits' 95 % intervals at the points (None without fits)."""
-    if fits is None:
+    """The coverage of the fits' 95 % intervals at the points (None without fits, or
+    fits without intervals)."""
+    if fits is None or not hasattr(fits, "predict_interval"):
         return None
     kind = verify_interval_kind(fits, table)
     cols = [df[c].to_numpy(float) for c in ("vc_m_s", "ho_m", "cav_ns_mm", "tau_nm")]

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from surrogate.errors import InputError
 from surrogate.surfaces.interval_kind import resolve_interval_kind
 from surrogate.verify.intervals import wilson_interval
 from surrogate.verify.prediction import height_bands, metric_name
@@ -43,22 +44,30 @@ def verify_interval_kind(fits, table) -> str:
 
 def predict_intervals(fits, vc, ho, cav, tau, metrics, kind: str, level: float = 0.95):
     """``{m: (lo, hi)}``: the fits' interval of each metric at the points (NaN where the
-    fits hold no surrogate of it, or a hold-speed point meets a surrogate of τ)."""
+    fits hold no surrogate of it or no interval of it, or a hold-speed point meets a
+    surrogate of τ)."""
     out = {}
     for m in metrics:
-        lo, hi = np.full(len(vc), math.nan), np.full(len(vc), math.nan)
-        for k, (v, h, c, t) in enumerate(zip(vc, ho, cav, tau, strict=True)):
-            name = metric_name(fits, m, math.isfinite(t))
-            if name is None:
-                continue
-            cols = {"vc_m_s": v, "cav_ns_mm": c, "tau_nm": t}
-            if any(not math.isfinite(cols[n]) for n in fits.variables(name)):
-                continue
-            X = [[cols[n] for n in fits.variables(name)]]
-            a, b = fits.predict_interval(name, float(h), X, level=level, kind=kind)
-            lo[k], hi[k] = float(np.asarray(a)[0]), float(np.asarray(b)[0])
-        out[m] = (lo, hi)
+        try:
+            out[m] = _intervals_of(fits, m, vc, ho, cav, tau, kind, level)
+        except InputError:  # fits without the residual statistics of this surrogate
+            out[m] = (np.full(len(vc), math.nan), np.full(len(vc), math.nan))
     return out
+
+
+def _intervals_of(fits, m, vc, ho, cav, tau, kind, level):
+    lo, hi = np.full(len(vc), math.nan), np.full(len(vc), math.nan)
+    for k, (v, h, c, t) in enumerate(zip(vc, ho, cav, tau, strict=True)):
+        name = metric_name(fits, m, math.isfinite(t))
+        if name is None:
+            continue
+        cols = {"vc_m_s": v, "cav_ns_mm": c, "tau_nm": t}
+        if any(not math.isfinite(cols[n]) for n in fits.variables(name)):
+            continue
+        X = [[cols[n] for n in fits.variables(name)]]
+        a, b = fits.predict_interval(name, float(h), X, level=level, kind=kind)
+        lo[k], hi[k] = float(np.asarray(a)[0]), float(np.asarray(b)[0])
+    return lo, hi
 
 
 def coverage_stats(y, lo, hi) -> dict:
@@ -147,7 +156,7 @@ def coverage_lines(cov: dict) -> list[str]:
 
     lines = [f"  coverage of the {100 * cov['level']:g}% {cov['kind']} intervals (right: "
              "90-99% of the outcomes inside):"]
-    lines += [f"    {m:32s} {one(d)}" for m, d in cov["metrics"].items()]
+    lines += [f"    {m:36s} {one(d)}" for m, d in cov["metrics"].items()]
     for band, per in cov["by_band"].items():
-        lines += [f"    {m + ' at ' + band:32s} {one(d)}" for m, d in per.items() if d["n"]]
+        lines += [f"    {m + ' at ' + band:36s} {one(d)}" for m, d in per.items() if d["n"]]
     return lines
