@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from surrogate._atomic import write_text
-from surrogate.report import _fits, _landing, _sections
+from surrogate.report import _fits, _intervals, _landing, _sections
 from surrogate.report._markup import CSS, fmt, table
 
 TEMPLATES = Path(__file__).with_name("templates")
@@ -134,6 +134,9 @@ def _sections_of(ctx) -> list[Section]:
     if s.doe.heldout:
         out.append(Section("validation", "Validation on the held-out set",
                            _sections.labelled_csv(ctx.path("fit", "validation.csv"))))
+    intervals = _intervals.intervals_body(ctx)
+    if intervals:
+        out.append(Section("intervals", "Are the intervals right?", intervals))
     out += [Section("coefficients", "Coefficients per obstacle height (paper notation)",
                     _fits.coefficient_tables(ctx.path("fit", "fits.json")), folded=True,
                     summary="Every fit's coefficients with their 95 % intervals"),
