@@ -31,6 +31,7 @@ from surrogate.stages import (
 )
 from surrogate.surfaces import FitSet
 from surrogate.surfaces.synthetic import synthetic_dataset
+from surrogate.surfaces.validation import VALIDATION_COLUMNS
 
 GRID = GridConfig(vc_m_s=(3.0, 9.0, 15.0), ho_pct_wr=(25.0, 50.0, 100.0))
 CFG = OptimiseConfig(grid=GRID)
@@ -144,7 +145,7 @@ def test_fit_dataset_reads_a_csv_and_validates_on_heldout_trials(data, tmp_path)
     out = tmp_path / "fits.json"
     fs = fit_dataset(csv, FitOptions(select=False), out=out, heldout=held)
     table = (tmp_path / "fits.validation.csv").read_text().splitlines()
-    assert table[0] == "metric,ho_low_m,ho_high_m,n,rmse,nrmse,mae,bias,coverage95"
+    assert table[0] == ",".join(VALIDATION_COLUMNS)
     again, counts = validate_fits(out, held)
     assert counts["n_rows"] == len(held)
     assert again.to_csv(index=False, float_format="%.10g").splitlines() == table

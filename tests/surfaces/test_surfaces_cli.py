@@ -8,6 +8,7 @@ from surfaces_data import DATASETS, PAPER_CSV
 from surrogate.cli import main
 from surrogate.surfaces import FitSet
 from surrogate.surfaces.synthetic import synthetic_dataset
+from surrogate.surfaces.validation import VALIDATION_COLUMNS
 
 
 @pytest.fixture
@@ -74,7 +75,7 @@ def test_validate_prints_and_writes(dataset_name, csv, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "nrmse" in text and "all" in text
     table = (tmp_path / "FITS.validation.csv").read_text().splitlines()
-    assert table[0] == "metric,ho_low_m,ho_high_m,n,rmse,nrmse,mae,bias,coverage95"
+    assert table[0] == ",".join(VALIDATION_COLUMNS)
     out = tmp_path / "v.csv"
     assert main(["validate", str(fits), str(held), "--out", str(out)]) == 0
     assert out.read_text().splitlines()[0] == table[0]
