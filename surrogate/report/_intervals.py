@@ -97,8 +97,10 @@ def intervals_body(ctx) -> str:
     parts = []
     if loop or held:
         keys = list(dict.fromkeys([*held, *loop]))
-        rows = [[html.escape(human(m)), html.escape(b), held.get((m, b), MISSING),
-                 loop.get((m, b), MISSING)] for m, b in keys]
+        cols = [(t, d) for t, d in (("held-out trials", held), ("closed-loop points", loop))
+                if d]  # a column per source the run has
+        rows = [[html.escape(human(m)), html.escape(b), *(d.get((m, b), MISSING)
+                                                          for _, d in cols)] for m, b in keys]
         kinds = "; ".join(f"{w}: {k}" for w, k in (("held-out", k_held),
                                                     ("closed loop", k_loop)) if k)
         parts += [
@@ -107,6 +109,5 @@ def intervals_body(ctx) -> str:
             "covers about 95 %; under 90 % it is too narrow (the table's robust rules "
             "trust the surrogates too much), over 99 % too wide (they give away gain). "
             "Marked: outside 90–99 % with at least 20 points.</p>",
-            table(["metric", "heights", "held-out trials", "closed-loop points"], rows,
-                  left=2)]
+            table(["metric", "heights", *(t for t, _ in cols)], rows, left=2)]
     return "\n".join([*parts, _decisions(ctx.path("fit", "fits.json"))]).strip()

@@ -55,6 +55,12 @@ def test_nothing_to_show_gives_no_section(tmp_path):
     assert _intervals.intervals_body(_Ctx(tmp_path)) == ""
 
 
+def test_a_run_without_a_heldout_set_has_the_closed_loop_column_only(tmp_path):
+    _write_summary(tmp_path)
+    body = _intervals.intervals_body(_Ctx(tmp_path))
+    assert "closed-loop points" in body and "held-out trials" not in body
+
+
 def test_closed_loop_and_heldout_coverage_marked_outside_the_range(tmp_path):
     _write_summary(tmp_path)
     _write_validation(tmp_path)
