@@ -14,7 +14,7 @@ the between-heights scheme) and compared with the observations:
   its Wilson 95 % interval ``coverage95_lo``, ``coverage95_hi``, the mean
   width of the bounds ``width95_mean`` and ``in_range``: the coverage lies
   in [0.90, 0.99] (empty below 20 trials, too few to tell). The kind is
-  resolved by :func:`~surrogate.surfaces.interval_kind.resolve_interval_kind`
+  resolved by ``surrogate.surfaces.interval_kind.resolve_interval_kind``
   (``"auto"``: the conformal interval where the fits hold it, else the
   observation interval), as the optimiser's robust rules resolve it.
 
@@ -64,7 +64,7 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str, kind: str = "auto")
     fitted range and, for the two-variable models of a data set with a
     torque factor, hold-speed trials when there are any.
 
-    ``kind`` is the interval's (see :func:`resolve_interval_kind`).
+    ``kind`` is the interval's (see ``resolve_interval_kind``).
 
     Returns
     -------

@@ -24,7 +24,7 @@ metric's improvement, crossing, travel-overrun and tip-over rates, and the
 closed-loop prediction error of every surrogate (in all and between each pair
 of fitted heights; the landing pitch's over the points that landed on their
 wheels, the trials its surfaces are fitted on) and the coverage of the
-surrogates' 95 % intervals on the same points (:mod:`surrogate.verify.coverage`).
+surrogates' 95 % intervals on the same points (``surrogate.verify.coverage``).
 An optional sweep repeats a subset of the points at other noise levels and damper lags.
 
 A table that carries a flight law (``meta["flight"]``) runs it in the table's
