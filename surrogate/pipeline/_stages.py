@@ -278,7 +278,31 @@ def _verify_run(ctx):
                                 progress=False if ctx.quiet else None)
     for note in report.notes:
         log.warning("verify: %s", note)
+    _calibrated_fits(ctx, report)
     return report
+
+
+def _calibrated_fits(ctx, report) -> None:
+    """With decision models: their conformal intervals calibrated on this closed loop,
+    written as ``verify/fits.calibrated.json`` (the fits of later checks and rounds)."""
+    from surrogate.optimise import load_fits
+
+    fits = ctx.result("fit", "fit", "fits.json")
+    fits = load_fits(fits) if isinstance(fits, (str, Path)) else fits
+    if getattr(fits, "decision", None) is None:
+        return
+    from surrogate.verify.calibration import calibrate_fits
+
+    fits = load_fits(ctx.path("fit", "fits.json"))  # a copy: the fit stage's stays as fitted
+    calibrate_fits(fits, [report.points])
+    fits.to_json(ctx.path("verify", "fits.calibrated.json"))
+
+
+def _verify_outputs(ctx):
+    out = [ctx.path("verify", "verify.csv")]
+    if ctx.study.fit.decision:
+        out.append(ctx.path("verify", "fits.calibrated.json"))
+    return out
 
 
 def _refine_on(ctx) -> bool:
@@ -383,8 +407,7 @@ STAGES = (
     Stage("verify", _verify_run, _verify_key_options,
           lambda c: _files(c, "optimise/table.csv", "fit/fits.json", "config/simulator.toml",
                            *(["flight/simulator.toml"] if _flight_on(c) else [])),
-          lambda c: [c.path("verify", "verify.csv")],
-          enabled=lambda c: c.study.verify.points > 0, bars=True),
+          _verify_outputs, enabled=lambda c: c.study.verify.points > 0, bars=True),
     Stage("refine", _refine_run, _refine_options, _refine_inputs,
           lambda c: [c.path("refine", f) for f in ("rounds.csv", "rounds.json", "refine.png")],
           enabled=_refine_on, bars=True),

@@ -216,6 +216,7 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
     out.mkdir(parents=True, exist_ok=True)
     verify_csv, fits, table, data = inputs.verify_csv, inputs.fits, inputs.table, inputs.data
     points, summary = _read_verify(verify_csv)
+    frames = [points]
     rows = [_round_row(0, 0, 0, fits, _table_of(table), summary, None, 0.0)]
     details = [{"round": 0, "prediction_error_by_band": summary.get("prediction_error_by_band"),
                 "interval_coverage": summary.get("interval_coverage")}]
@@ -227,7 +228,8 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
         batch = _select(points, fits, options, inputs, n, r)
         trials, simulated = _run_batch(batch, rdir, inputs)
         data = pd.concat([data, read_dataset(trials)], ignore_index=True)
-        fits, table, points, summary = _refit_verify(data, rdir, inputs, options, r)
+        fits, table, points, summary = _refit_verify(data, rdir, inputs, options, r, frames)
+        frames.append(points)
         spent += len(batch.points)
         rows.append(_round_row(r, len(batch.points), spent, fits, table, summary,
                                batch.new_level_m, time.perf_counter() - t0))
@@ -275,12 +277,19 @@ def _run_batch(batch, rdir, inputs) -> tuple[Path, int]:
     return trials, int(result.n_simulated)
 
 
-def _refit_verify(data, rdir, inputs, options, r):
+def _refit_verify(data, rdir, inputs, options, r, frames):
     from surrogate.stages.fit import fit_dataset
     from surrogate.stages.optimise import optimise_fits
     from surrogate.stages.verify import verify_closed_loop
 
     fits = fit_dataset(data, inputs.fit_options, out=rdir / "fits.json")
+    if getattr(fits, "decision", None) is not None:
+        # the decision models' intervals calibrated on every earlier closed loop: the
+        # round's robust rules use them, and its verification checks them on new points
+        from surrogate.verify.calibration import calibrate_fits
+
+        calibrate_fits(fits, frames)
+        fits.to_json(rdir / "fits.json")
     table = optimise_fits(fits, inputs.optimise_config, out=rdir / "table.csv",
                           flight=inputs.flight)
     vopts = replace(inputs.verify_options, points=options.verify_points,

@@ -46,6 +46,7 @@ import pandas as pd
 from surrogate.errors import InputError
 from surrogate.paper import WHEEL_RADIUS_M
 from surrogate.surfaces.between import bracket
+from surrogate.surfaces.calibration import Calibration
 from surrogate.surfaces.dataset import TAU_SUFFIX, base_metric, is_tau_metric
 from surrogate.surfaces.regime import (
     CREEP_S,
@@ -175,6 +176,8 @@ class DecisionSet:
         self.seed, self.cv_folds, self.radius_m = int(seed), int(cv_folds), float(radius_m)
         self.scores = [dict(r) for r in scores]
         self.models, self.conformal, self.coverage = {}, {}, {}
+        #: Closed-loop factors of the CV+ intervals (:class:`Calibration`), or None.
+        self.calibration = None
         for m, name in self.chosen.items():
             X, y = self.design(m)
             est = candidate(name, m, forms[m], self.seed)
@@ -255,15 +258,17 @@ class DecisionSet:
         n = X.shape[0]
         tau = X[:, 2] if is_tau_metric(metric) else np.zeros(n)
         hold = np.zeros(n) if is_tau_metric(metric) else np.ones(n)
-        return np.column_stack([np.full(n, float(ho_m) / self.radius_m), X[:, 0], X[:, 1],
-                                tau, hold])
+        h = np.broadcast_to(np.asarray(ho_m, float) / self.radius_m, (n,))
+        return np.column_stack([h, X[:, 0], X[:, 1], tau, hold])
 
     def predict(self, metric: str, ho_m: float, X) -> np.ndarray:
         """The chosen model's prediction of ``metric`` at ``ho_m``."""
         return self.models[base_metric(metric)].predict(self.features(metric, ho_m, X))
 
-    def predict_interval(self, metric: str, ho_m: float, X, level: float = 0.95):
-        """CV+ bounds ``(low, high)`` of the chosen model at a level of CONFORMAL_LEVELS."""
+    def predict_interval(self, metric: str, ho_m, X, level: float = 0.95):
+        """CV+ bounds ``(low, high)`` of the chosen model at a level of CONFORMAL_LEVELS,
+        rescaled by the closed-loop :attr:`calibration` when there is one (``ho_m``: one
+        height, or one per row of ``X``)."""
         k = [i for i, lv in enumerate(CONFORMAL_LEVELS) if abs(lv - float(level)) < 1e-12]
         if not k:
             raise InputError(f"conformal intervals are fitted at the levels "
@@ -271,7 +276,18 @@ class DecisionSet:
                              f"level = {level!r}; use one of those")
         _, pis = self.conformal[base_metric(metric)].predict_interval(
             self.features(metric, ho_m, X))
-        return pis[:, 0, k[0]], pis[:, 1, k[0]]
+        lo, hi = pis[:, 0, k[0]], pis[:, 1, k[0]]
+        if self.calibration is None:
+            return lo, hi
+        return self.calibration.apply(base_metric(metric), CONFORMAL_LEVELS[k[0]], ho_m, lo, hi)
+
+    def uncalibrated(self) -> DecisionSet:
+        """A view of the same models without the closed-loop calibration."""
+        import copy
+
+        view = copy.copy(self)
+        view.calibration = None
+        return view
 
     def table(self) -> pd.DataFrame:
         """One row per base metric: chosen model, n, CV MAE and RMSE of each candidate."""
@@ -310,6 +326,8 @@ class DecisionSet:
             "coverage": self.coverage,
             "scores": self.scores,
             "rows": {c: [_num(v) for v in self.rows[c]] for c in self.rows.columns},
+            **({} if self.calibration is None
+               else {"calibration": self.calibration.to_dict()}),
         }
 
     @classmethod
@@ -326,11 +344,14 @@ class DecisionSet:
                                  f"{', '.join(CANDIDATES)}; refit with 'surrogate fit'")
         rows = pd.DataFrame({c: np.array([np.nan if v is None else v for v in vals], float)
                              for c, vals in payload["rows"].items()})
-        return cls(rows, forms={m: {k: forms(v) for k, v in f.items()}
-                                for m, f in payload["forms"].items()},
-                   chosen=payload["chosen"], ho_levels_m=payload["ho_levels_m"],
-                   seed=payload["seed"], cv_folds=payload["cv_folds"],
-                   radius_m=payload["radius_m"], scores=payload.get("scores", ()))
+        out = cls(rows, forms={m: {k: forms(v) for k, v in f.items()}
+                               for m, f in payload["forms"].items()},
+                  chosen=payload["chosen"], ho_levels_m=payload["ho_levels_m"],
+                  seed=payload["seed"], cv_folds=payload["cv_folds"],
+                  radius_m=payload["radius_m"], scores=payload.get("scores", ()))
+        if payload.get("calibration") is not None:
+            out.calibration = Calibration.from_dict(payload["calibration"])
+        return out
 
 
 class DecisionMixin:

@@ -56,6 +56,9 @@ def predict_intervals(fits, vc, ho, cav, tau, metrics, kind: str, level: float =
 
 
 def _intervals_of(fits, m, vc, ho, cav, tau, kind, level):
+    decision = getattr(fits, "decision", None)
+    if kind == "conformal" and decision is not None:
+        return _conformal_of(fits, decision, m, vc, ho, cav, tau, level)
     lo, hi = np.full(len(vc), math.nan), np.full(len(vc), math.nan)
     for k, (v, h, c, t) in enumerate(zip(vc, ho, cav, tau, strict=True)):
         name = metric_name(fits, m, math.isfinite(t))
@@ -67,6 +70,20 @@ def _intervals_of(fits, m, vc, ho, cav, tau, kind, level):
         X = [[cols[n] for n in fits.variables(name)]]
         a, b = fits.predict_interval(name, float(h), X, level=level, kind=kind)
         lo[k], hi[k] = float(np.asarray(a)[0]), float(np.asarray(b)[0])
+    return lo, hi
+
+
+def _conformal_of(fits, decision, m, vc, ho, cav, tau, level):
+    """The conformal intervals of all the points in two calls (hold-speed, constant)."""
+    vc, ho, cav, tau = (np.asarray(a, float) for a in (vc, ho, cav, tau))
+    lo, hi = np.full(vc.size, math.nan), np.full(vc.size, math.nan)
+    const = np.isfinite(tau)
+    for is_const, mask in ((False, ~const), (True, const)):
+        name = metric_name(fits, m, is_const)
+        if name is None or not mask.any():
+            continue
+        X = np.column_stack([vc, cav, tau] if name.endswith("@tau") else [vc, cav])[mask]
+        lo[mask], hi[mask] = decision.predict_interval(name, ho[mask], X, level)
     return lo, hi
 
 

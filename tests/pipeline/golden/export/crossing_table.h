@@ -6,7 +6,7 @@
  * 'surrogate export TABLE.csv --format c'.
  *   table sha256  e43f2da94e7b55b907e328908e9bf66e7051c4f3ef53f49cbcfb507301ed7b64
  *   fits sha256   ea1470197599e212034f8237e06c30f5bb8566024fc4600a8461e4ecdd25e36d
- *   config sha256 216c44d6b46912533d8c590636382accf4a3cd77f4f6320b00f4a25251321167
+ *   config sha256 158c826ab697fcf5dd3bf9562663aae95020f1a267532be217850c1bbbfbb567
  *   method weighted_sum, tau hold-speed
  *
  * Units: vc in m/s, hO in m, c_AV in N s/mm, tau in N m per wheel.

@@ -1,0 +1,86 @@
+"""Calibrate the fits' conformal intervals on closed-loop outcomes.
+
+:func:`calibrate_fits` takes the per-point frames of earlier verifications
+(``verify.csv``: the decisions and the simulated metrics), computes the
+decision models' CV+ interval of every metric at each point (the τ-aware
+surrogate under a constant torque, as the prediction error does), scores the
+outcomes against them and sets the split-conformal factors of
+:class:`~surrogate.surfaces.calibration.Calibration` on the fits: from then on
+``fits.predict_interval(..., kind="conformal")`` is the calibrated interval.
+The points compared are those of the prediction error (the simulations that
+ran; the landing pitch on the landings on wheels).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from surrogate.errors import InputError
+from surrogate.surfaces.calibration import Calibration, scores_of
+from surrogate.surfaces.decision import CONFORMAL_LEVELS
+from surrogate.verify.frames import LANDING
+
+__all__ = ["calibrate_fits"]
+
+
+def _compared(df: pd.DataFrame, m: str) -> np.ndarray:
+    sel = (df["status"] == "ok").to_numpy() & np.isfinite(df[m].to_numpy(float))
+    if m == LANDING and "lands_on_wheels" in df:
+        sel &= df["lands_on_wheels"].astype(str).str.lower().isin(("true", "1")).to_numpy()
+    return sel
+
+
+def _scores(decision, df: pd.DataFrame, m: str) -> dict:
+    """``{level: scores}`` of the points of ``df`` (NaN where not compared)."""
+    n = len(df)
+    tau = pd.to_numeric(df["tau_nm"], errors="coerce").to_numpy(float)
+    if "torque_policy" in df:
+        tau = np.where(df["torque_policy"].astype(str) == "constant", tau, np.nan)
+    const = np.isfinite(tau)
+    sel = _compared(df, m)
+    y = df[m].to_numpy(float)
+    ho = df["ho_m"].to_numpy(float)
+    vc, cav = df["vc_m_s"].to_numpy(float), df["cav_ns_mm"].to_numpy(float)
+    out = {lv: np.full(n, np.nan) for lv in CONFORMAL_LEVELS}
+    for mask, name, X in (
+            (sel & ~const, m, np.column_stack([vc, cav])),
+            (sel & const, m + "@tau", np.column_stack([vc, cav, tau]))):
+        if not mask.any():
+            continue
+        for lv in CONFORMAL_LEVELS:
+            lo, hi = decision.predict_interval(name, ho[mask], X[mask], lv)
+            out[lv][mask] = scores_of(y[mask], lo, hi)
+    return out
+
+
+def calibrate_fits(fits, frames) -> Calibration:
+    """Set on ``fits`` the closed-loop calibration of its conformal intervals.
+
+    Parameters
+    ----------
+    fits : FitSet
+        Fits with decision models (``fits.decision``).
+    frames : sequence of pandas.DataFrame
+        Per-point frames of verifications (``verify.csv``), the calibration set.
+
+    Returns
+    -------
+    Calibration
+        Also set as ``fits.decision.calibration`` (it enters the fits' JSON and digest).
+    """
+    decision = getattr(fits, "decision", None)
+    if decision is None:
+        raise InputError("calibrating intervals on the closed loop needs fits with decision "
+                         "models; refit with decision = true ([fit] of the study)")
+    df = pd.concat(list(frames), ignore_index=True)
+    base = decision.uncalibrated()
+    scores, ho = {}, {}
+    for m in decision.chosen:
+        if m not in df:
+            continue
+        scores[m] = _scores(base, df, m)
+        ho[m] = df["ho_m"].to_numpy(float)
+    cal = Calibration.fit(scores, ho, fits.ho_levels_m, CONFORMAL_LEVELS)
+    decision.calibration = cal
+    return cal
