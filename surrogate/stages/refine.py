@@ -240,6 +240,13 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
                         "interval_coverage": summary.get("interval_coverage")})
         log.info("refine round %d: %d trials (%d so far)", r, len(batch.points), spent)
     _write_outputs(out, rows, details, out / f"round_{len(rows) - 1}")
+    if len(rows) > 1 and getattr(fits, "decision", None) is not None:
+        # the last fits' intervals calibrated on every closed loop, the last one included:
+        # the fits a later check of the refined table reads
+        from surrogate.verify.calibration import calibrate_fits
+
+        calibrate_fits(fits, frames)
+        fits.to_json(out / "fits.calibrated.json")
     return rows
 
 

@@ -119,8 +119,13 @@ class Calibration:
                     bands.append(None if math.isnan(f) else f)
                 factors[m][f"{lv:g}"] = {"all": None if math.isnan(whole) else whole,
                                          "bands": bands}
-            counts[m] = {"all": int(np.isfinite(r).sum()),
-                         "bands": [int((np.isfinite(r) & (band == b)).sum())
+            # the points scored at some level (a level the data cannot reach scores none)
+            seen = np.zeros(h.size, bool)
+            for lv in levels:
+                seen |= np.isfinite(np.asarray(by_level[lv] if isinstance(by_level, dict)
+                                               else by_level, float))
+            counts[m] = {"all": int(seen.sum()),
+                         "bands": [int((seen & (band == b)).sum())
                                    for b in range(max(edges.size - 1, 1))]}
         return cls(edges, factors, counts)
 

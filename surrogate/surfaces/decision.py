@@ -178,11 +178,17 @@ class DecisionSet:
         self.models, self.conformal, self.coverage = {}, {}, {}
         #: Closed-loop factors of the CV+ intervals (:class:`Calibration`), or None.
         self.calibration = None
+        self.conformal_levels = {}
         for m, name in self.chosen.items():
             X, y = self.design(m)
             est = candidate(name, m, forms[m], self.seed)
             self.models[m] = est.fit(X, y)
-            cp = CrossConformalRegressor(est, confidence_level=list(CONFORMAL_LEVELS),
+            # a level 1 - a needs more than 1 / a out-of-fold residuals
+            levels = tuple(lv for lv in CONFORMAL_LEVELS if y.size * (1 - lv) >= 1 + 1e-6)
+            self.conformal_levels[m] = levels
+            if not levels:
+                continue
+            cp = CrossConformalRegressor(est, confidence_level=list(levels),
                                          method="plus", cv=_splits(y.size, self.cv_folds,
                                                                    self.seed),
                                          random_state=self.seed)
@@ -190,7 +196,7 @@ class DecisionSet:
             _, pis = cp.predict_interval(X)
             self.coverage[m] = {f"{lv:g}": float(np.mean((y >= pis[:, 0, k])
                                                          & (y <= pis[:, 1, k])))
-                                for k, lv in enumerate(CONFORMAL_LEVELS)}
+                                for k, lv in enumerate(levels)}
 
     def design(self, metric: str):
         """``(X, y)`` pooled rows of a base metric (finite responses only)."""
@@ -274,12 +280,19 @@ class DecisionSet:
             raise InputError(f"conformal intervals are fitted at the levels "
                              f"{', '.join(f'{lv:g}' for lv in CONFORMAL_LEVELS)}; got "
                              f"level = {level!r}; use one of those")
-        _, pis = self.conformal[base_metric(metric)].predict_interval(
-            self.features(metric, ho_m, X))
-        lo, hi = pis[:, 0, k[0]], pis[:, 1, k[0]]
+        m = base_metric(metric)
+        lv = CONFORMAL_LEVELS[k[0]]
+        if lv not in self.conformal_levels.get(m, ()):
+            n = int(np.isfinite(self.rows[m].to_numpy(float)).sum())
+            raise InputError(f"the conformal interval of {m} at level {lv:g} needs more than "
+                             f"{round(1 / (1 - lv))} trials, the fits have {n}; lower the level "
+                             "or set constraint.interval = 'observation'")
+        _, pis = self.conformal[m].predict_interval(self.features(metric, ho_m, X))
+        j = self.conformal_levels[m].index(lv)
+        lo, hi = pis[:, 0, j], pis[:, 1, j]
         if self.calibration is None:
             return lo, hi
-        return self.calibration.apply(base_metric(metric), CONFORMAL_LEVELS[k[0]], ho_m, lo, hi)
+        return self.calibration.apply(m, lv, ho_m, lo, hi)
 
     def uncalibrated(self) -> DecisionSet:
         """A view of the same models without the closed-loop calibration."""

@@ -49,7 +49,10 @@ def _scores(decision, df: pd.DataFrame, m: str) -> dict:
         if not mask.any():
             continue
         for lv in CONFORMAL_LEVELS:
-            lo, hi = decision.predict_interval(name, ho[mask], X[mask], lv)
+            try:
+                lo, hi = decision.predict_interval(name, ho[mask], X[mask], lv)
+            except InputError:  # too few trials for the level: it stays uncalibrated
+                continue
             out[lv][mask] = scores_of(y[mask], lo, hi)
     return out
 

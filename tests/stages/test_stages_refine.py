@@ -45,6 +45,22 @@ def test_two_rounds_run_and_rounds_csv_has_the_columns(refined):
     assert [d.get("n_simulated") for d in details[1:]] == [20, 20]
 
 
+def test_rounds_calibrate_the_intervals_on_the_closed_loops_before_them(refined):
+    _, run = refined
+    ok = [int((pd.read_csv(p)["status"] == "ok").sum())
+          for p in (run / "verify" / "verify.csv", *(run / "refine" / f"round_{k}" / "verify.csv"
+                                                     for k in (1, 2)))]
+
+    def n_calibrated(path):
+        cal = json.loads(path.read_text())["decision"]["calibration"]
+        return cal["n"]["delta_ec_j"]["all"]
+
+    assert n_calibrated(run / "refine" / "round_1" / "fits.json") == ok[0]
+    assert n_calibrated(run / "refine" / "round_2" / "fits.json") == ok[0] + ok[1]
+    assert n_calibrated(run / "refine" / "fits.calibrated.json") == sum(ok)
+    assert n_calibrated(run / "verify" / "fits.calibrated.json") == ok[0]
+
+
 def test_an_interrupted_refine_reruns_without_simulating_again(refined):
     root, run = refined
     manifest = json.loads((run / "manifest.json").read_text())

@@ -60,3 +60,18 @@ def test_needs_decision_models():
     plain = FitSet.fit_dataset(df, seed=0, cv_folds=5)
     with pytest.raises(InputError, match="decision = true"):
         calibrate_fits(plain, [pd.DataFrame()])
+
+
+def test_a_level_the_data_cannot_reach_is_a_one_line_error():
+    df = synthetic_dataset(seed=0, vc_levels_m_s=[6.0, 8.0, 10.0, 12.0],
+                           cav_levels_ns_mm=[1.0, 2.0, 3.0, 4.0])
+    small = FitSet.fit_dataset(df.drop(columns=["landing_pitch_deg",
+                                                "pitch_rate_ballistic_rad_s"]),
+                               seed=0, cv_folds=3, decision=True)
+    n = int(np.isfinite(small.decision.rows[M]).sum())
+    assert n < 100
+    lo, hi = small.predict_interval(M, 0.05, [[9.0, 2.0]], level=0.95, kind="conformal")
+    assert lo[0] < hi[0]
+    with pytest.raises(InputError, match=r"level 0.99 needs more than 100 trials") as err:
+        small.predict_interval(M, 0.05, [[9.0, 2.0]], level=0.99, kind="conformal")
+    assert "\n" not in str(err.value)
