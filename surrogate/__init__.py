@@ -50,6 +50,8 @@ _LAZY = {
     "poly_terms": "surrogate.surfaces",
     "compare_models": "surrogate.surfaces",
     "validate_heldout": "surrogate.surfaces",
+    "DecisionSet": "surrogate.surfaces",
+    "Calibration": "surrogate.surfaces",
     # optimisation and tables
     "OptimiseConfig": "surrogate.optimise",
     "load_optimise_config": "surrogate.optimise",
@@ -66,6 +68,7 @@ _LAZY = {
     "lookup_policy": "surrogate.export",
     # closed loop
     "verify_table": "surrogate.verify",
+    "calibrate_fits": "surrogate.verify",
     # stages
     "DoeOptions": "surrogate.stages",
     "run_doe": "surrogate.stages",
@@ -77,6 +80,8 @@ _LAZY = {
     "write_exports": "surrogate.stages",
     "VerifyOptions": "surrogate.stages",
     "verify_closed_loop": "surrogate.stages",
+    "RefineOptions": "surrogate.stages",
+    "refine_rounds": "surrogate.stages",
     "write_report": "surrogate.stages",
     # pipeline
     "Study": "surrogate.pipeline",

@@ -74,7 +74,7 @@ class PolynomialFits:
         ``variable -> (low, high)``: the range the data covered.
     residual_sd : mapping, optional
         ``metric -> standard deviation`` of the residuals; with it
-        :meth:`predict_interval` returns ``prediction +- z sd`` (a
+        ``predict_interval`` returns ``prediction +- z sd`` (a
         constant-width band), without it that method raises
         :class:`~surrogate.errors.InputError`.
 

@@ -5,11 +5,15 @@ scikit-learn estimator with MATLAB's fit statistics
 (:class:`PolynomialSurface`), per-height fitting of a DoE dataset with
 cross-validation and model selection (:class:`FitSet`, written to a portable
 FITS.json), constrained fits (:mod:`~surrogate.surfaces.constrained`),
-figures (:mod:`~surrogate.surfaces.plots`) and held-out validation
-(:mod:`~surrogate.surfaces.validation`).
+figures (:mod:`~surrogate.surfaces.plots`), held-out validation
+(:mod:`~surrogate.surfaces.validation`), the decision models chosen by
+cross-validation with their CV+ intervals (:class:`DecisionSet`) and the
+closed-loop calibration of those intervals (:class:`Calibration`).
 """
 
+from surrogate.surfaces.calibration import Calibration
 from surrogate.surfaces.crossval import kfold_rmse, loo_rmse_bruteforce
+from surrogate.surfaces.decision import DecisionSet
 from surrogate.surfaces.estimator import PolynomialSurface
 from surrogate.surfaces.fitset import FitSet
 from surrogate.surfaces.record import SurfaceFit
@@ -19,6 +23,8 @@ from surrogate.surfaces.terms import TermSet, paper_terms, poly_terms
 from surrogate.surfaces.validation import validate_heldout
 
 __all__ = [
+    "Calibration",
+    "DecisionSet",
     "FitSet",
     "GoodnessOfFit",
     "PolynomialSurface",

@@ -273,7 +273,7 @@ class DecisionSet:
 
     def predict_interval(self, metric: str, ho_m, X, level: float = 0.95):
         """CV+ bounds ``(low, high)`` of the chosen model at a level of CONFORMAL_LEVELS,
-        rescaled by the closed-loop :attr:`calibration` when there is one (``ho_m``: one
+        rescaled by the closed-loop ``calibration`` when there is one (``ho_m``: one
         height, or one per row of ``X``)."""
         k = [i for i, lv in enumerate(CONFORMAL_LEVELS) if abs(lv - float(level)) < 1e-12]
         if not k:

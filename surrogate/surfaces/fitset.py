@@ -142,7 +142,7 @@ class FitSet(DecisionMixin):
         gp : bool, default=False
             Include a Gaussian process among the scored candidates.
         decision : bool, default=False
-            Also fit the decision models (:mod:`surrogate.surfaces.decision`).
+            Also fit the decision models (:class:`~surrogate.DecisionSet`).
 
         Returns
         -------

@@ -26,6 +26,8 @@ from surrogate.verify.options import LoopSettings, VerifyOptions
 
 _LAZY = {
     "verify_table": "core",
+    "calibrate_fits": "calibration",
+    "interval_coverage": "coverage",
     "NO_COMPILER": "core",
     "ControlledDesign": "design",
     "TIE_TOLERANCE": "frames",
