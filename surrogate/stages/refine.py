@@ -26,7 +26,8 @@ __all__ = ["RefineOptions", "refine_rounds", "ROUND_COLUMNS", "refine_figure"]
 log = logging.getLogger(__name__)
 
 #: The metrics whose closed-loop error drives and measures the rounds.
-METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m", "landing_pitch_deg")
+METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m", "landing_pitch_deg",
+           "pitch_rate_ballistic_rad_s")
 #: The columns of rounds.csv before the per-metric ones.
 ROUND_COLUMNS = ("round", "trials_round", "trials_spent", "n_levels", "new_level_m",
                  "tip_over_rate", "fallback_share", "seconds")

@@ -51,6 +51,7 @@ from surrogate.crossing_table import check_table
 from surrogate.errors import InputError
 from surrogate.verify.coverage import interval_coverage, predict_intervals, verify_interval_kind
 from surrogate.verify.frames import (
+    BALLISTIC,
     EXTRA_METRICS,
     IMPROVEMENTS,
     METRICS,
@@ -352,9 +353,11 @@ def _summary(df, fits, table, opts, levels, m_sweep, per_level, base_rows, score
              lookup_kind, cav_max, wheel_radius_m):
     """The summary mapping of the run and its sweep rows (prediction columns added to ``df``)."""
     seed, loop = opts.seed, levels[0]
-    metrics = METRICS + tuple(m for m in EXTRA_METRICS
-                              if fits is not None and any(metric_name(fits, m, c) for c in
-                                                          (True, False)))
+    # the landing metrics the fits hold, and the ballistic pitch rate a table with a flight
+    # law minimises (the pitch rate of its objective: pitch_metric of the optimiser)
+    metrics = METRICS + tuple(m for m in (*EXTRA_METRICS, BALLISTIC)
+                              if fits is not None and m in df
+                              and any(metric_name(fits, m, c) for c in (True, False)))
     pred, source = predict(fits, table, df["vc_m_s"].to_numpy(float), df["ho_m"].to_numpy(float),
                            df["cav_ns_mm"].to_numpy(float), df["tau_nm"].to_numpy(float),
                            metrics)

@@ -10,11 +10,13 @@ import pandas as pd
 from surrogate.verify.intervals import bootstrap_mean_interval, wilson_interval
 from surrogate.verify.scoring import objectives
 
-__all__ = ["METRICS", "LANDING", "EXTRA_METRICS", "LANDING_COLUMNS", "ARM_SUFFIXES",
+__all__ = ["METRICS", "LANDING", "BALLISTIC", "EXTRA_METRICS", "LANDING_COLUMNS", "ARM_SUFFIXES",
            "TIE_TOLERANCE", "IMPROVEMENTS", "level_frame", "fraction", "mean_ci"]
 
 METRICS = ("delta_ec_j", "pitch_rate_t2_rad_s", "cdwo_s", "dxw_max_m")
 LANDING = "landing_pitch_deg"
+#: The ballistic phase's own pitch rate (the flight's where the vehicle flies, else t2's).
+BALLISTIC = "pitch_rate_ballistic_rad_s"
 EXTRA_METRICS = (LANDING, "max_abs_pitch_deg", "airborne_s", "speed_loss_m_s")
 #: The flight's columns of a table with a flight law, for every arm (NaN where the rows
 #: lack them): the rotation kept through the flight, the chassis' mean pitch rate over it,
