@@ -119,6 +119,26 @@ def _verdict(ctx) -> dict:
     return verdict(summary, points, frame, cav_max)
 
 
+def _refine_body(ctx) -> str:
+    """The refinement rounds' figure and table (``refine/``), or nothing without them."""
+    rounds = ctx.path("refine", "rounds.csv")
+    if getattr(ctx.study, "refine", None) is None or not rounds.is_file():
+        return ""
+    from surrogate.report._markup import csv_table, file_figure
+
+    return "\n".join([
+        "<p>Each round adds trials where the last closed loop was wrong, refits, "
+        "re-optimises and verifies on new points (round 0: the main job). Error: mean "
+        "absolute closed-loop error over the mean absolute simulated value; coverage: the "
+        "share of outcomes inside the 95 % intervals, calibrated on the closed loops "
+        "before the round.</p>",
+        file_figure(ctx.path("refine", "refine.png"), "error and coverage per round",
+                    "Error and coverage against trials spent",
+                    "Read: lines falling with trials spent are surrogates learning; "
+                    "coverage should sit between 90 and 99 %."),
+        csv_table(rounds)])
+
+
 def _sections_of(ctx) -> list[Section]:
     s = ctx.study
     out = [Section("table", "The optimal table", _sections.table_figures(ctx))]
@@ -137,6 +157,9 @@ def _sections_of(ctx) -> list[Section]:
     intervals = _intervals.intervals_body(ctx)
     if intervals:
         out.append(Section("intervals", "Are the intervals right?", intervals))
+    refine = _refine_body(ctx)
+    if refine:
+        out.append(Section("refine", "Refinement: error and coverage per round", refine))
     out += [Section("coefficients", "Coefficients per obstacle height (paper notation)",
                     _fits.coefficient_tables(ctx.path("fit", "fits.json")), folded=True,
                     summary="Every fit's coefficients with their 95 % intervals"),

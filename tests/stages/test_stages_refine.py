@@ -61,6 +61,13 @@ def test_rounds_calibrate_the_intervals_on_the_closed_loops_before_them(refined)
     assert n_calibrated(run / "verify" / "fits.calibrated.json") == ok[0]
 
 
+def test_the_report_shows_the_rounds(refined):
+    _, run = refined
+    page = (run / "report.html").read_text()
+    assert "Refinement: error and coverage per round" in page
+    assert "trials_spent" in page or "trials spent" in page
+
+
 def test_an_interrupted_refine_reruns_without_simulating_again(refined):
     root, run = refined
     manifest = json.loads((run / "manifest.json").read_text())
