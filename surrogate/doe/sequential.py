@@ -29,7 +29,10 @@ The rule, in order:
    candidates are taken greedily by score, skipping any closer than
    ``min_distance`` (scaled coordinates: vc and log c_AV and tau mapped to
    [0, 1] over the box; other heights and other policies are never close) to
-   a chosen one.
+   a chosen one. When that floor leaves the budget unspent (the candidates
+   crowd around few bad spots), the floor is halved and the pass repeated
+   over the candidates not taken, down to ``MIN_FLOOR_FRACTION`` of it: the
+   budget goes to the worst places first, spread as widely as it allows.
 
 Taking the points of largest error times predictive uncertainty, with a
 distance floor so that one bad spot does not take the whole batch, is the
@@ -125,6 +128,9 @@ class Batch:
         Every band's ``low_m``, ``high_m``, ``n`` and ``score``.
     n_new_level, n_existing : int
         Trials at the new height and at existing heights.
+    distance : float
+        The distance floor the trials at existing heights keep (``min_distance``, or the
+        lower floor that spent the budget).
     """
 
     points: list
@@ -133,6 +139,7 @@ class Batch:
     band_scores: list = field(default_factory=list)
     n_new_level: int = 0
     n_existing: int = 0
+    distance: float = 0.0
 
 
 def point_residuals(errors: Mapping[str, np.ndarray], values: Mapping[str, np.ndarray],
@@ -240,6 +247,10 @@ def snap_to_levels(ho_m, levels_m) -> np.ndarray:
                         , axis=1)]
 
 
+#: The lowest distance floor, as a fraction of ``min_distance``, the greedy pass goes down to.
+MIN_FLOOR_FRACTION = 1 / 16
+
+
 def _candidates(points, residual, levels_m, box, jitter, rng):
     """Snapped points and their seeded neighbours: height, scaled coordinates, hold, weight."""
     ho = snap_to_levels(points["ho_m"], levels_m)
@@ -258,16 +269,25 @@ def _candidates(points, residual, levels_m, box, jitter, rng):
     return np.concatenate(hs), np.vstack(us), np.concatenate(holds), np.concatenate(ws)
 
 
-def _greedy(order, ho, u, hold, n, min_distance) -> list:
-    chosen = []
-    for i in order:
-        if len(chosen) >= n:
-            break
-        near = [j for j in chosen if abs(ho[j] - ho[i]) <= LEVEL_TOL_M and hold[j] == hold[i]
-                and np.linalg.norm(u[j] - u[i]) < min_distance]
-        if not near:
-            chosen.append(int(i))
-    return chosen
+def _greedy(order, ho, u, hold, n, min_distance) -> tuple[list, float]:
+    """Candidates by score, none within the floor of one chosen; a floor that leaves the
+    budget unspent is halved (down to :data:`MIN_FLOOR_FRACTION` of ``min_distance``) and
+    the pass repeated over the candidates not taken. Returns the chosen and the floor."""
+    chosen, taken, d = [], set(), float(min_distance)
+    while True:
+        for i in order:
+            if len(chosen) >= n:
+                break
+            if int(i) in taken:
+                continue
+            near = [j for j in chosen if abs(ho[j] - ho[i]) <= LEVEL_TOL_M
+                    and hold[j] == hold[i] and np.linalg.norm(u[j] - u[i]) < d]
+            if not near:
+                chosen.append(int(i))
+                taken.add(int(i))
+        if len(chosen) >= n or d <= min_distance * MIN_FLOOR_FRACTION or d <= 0:
+            return chosen, d
+        d *= 0.5
 
 
 def choose_batch(points: Mapping[str, np.ndarray], residual, levels_m, *, budget: int,
@@ -329,7 +349,10 @@ def choose_batch(points: Mapping[str, np.ndarray], residual, levels_m, *, budget
         wid = np.ones(ho.size) if width is None else np.asarray(width(ho, vc, cav, tau), float)
         score = w * np.nan_to_num(wid, nan=0.0)
         order = np.lexsort((np.arange(ho.size), -score))
-        for i in _greedy(order, ho, u, hold, rest, min_distance):
+        picked, floor = _greedy(order, ho, u, hold, rest, min_distance)
+        for i in picked:
             chosen.append(_point(ho[i], vc[i], cav[i], tau[i]))
+    else:
+        floor = float(min_distance)
     return Batch(points=chosen, new_level_m=new, band=band, band_scores=bands,
-                 n_new_level=n_new, n_existing=len(chosen) - n_new)
+                 n_new_level=n_new, n_existing=len(chosen) - n_new, distance=floor)

@@ -85,7 +85,19 @@ def test_chosen_trials_of_one_height_and_policy_keep_the_minimum_distance():
             if same:
                 ua = box.scaled([a["vc_m_s"]], [a["cav_ns_mm"]], [a["tau_nm"] or 0.0])
                 ub = box.scaled([b["vc_m_s"]], [b["cav_ns_mm"]], [b["tau_nm"] or 0.0])
-                assert np.linalg.norm(ua - ub) >= 0.3 - 1e-12
+                assert np.linalg.norm(ua - ub) >= batch.distance - 1e-12
+    assert 0.3 / 16 <= batch.distance <= 0.3
+
+
+def test_a_floor_that_leaves_the_budget_unspent_is_lowered_until_it_is_spent():
+    pts = _points()
+    wide = _batch(pts, np.ones(60), new_level_trials=0, budget=40, min_distance=0.05)
+    assert len(wide.points) == 40 and wide.distance == 0.05  # the floor allowed the budget
+    tight = _batch(pts, np.ones(60), new_level_trials=0, budget=250, min_distance=0.3)
+    assert len(tight.points) == 250 and tight.distance < 0.3
+    # the first pass at the full floor is kept: the trials it took come first
+    first = _batch(pts, np.ones(60), new_level_trials=0, budget=1, min_distance=0.3)
+    assert tight.points[0] == first.points[0]
 
 
 def test_the_worst_points_times_width_come_first():
