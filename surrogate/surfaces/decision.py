@@ -29,10 +29,12 @@ unless its paired improvement over the polynomial (the mean of
 ``|e_polynomial| - |e_candidate|`` over the out-of-fold points) is within
 ``NOISE_SE`` standard errors of zero: then the polynomial stays.
 
-The chosen model's CV+ intervals (jackknife+-after-k-fold, MAPIE
-``CrossConformalRegressor(method="plus")``) are fitted at the levels of
-:data:`CONFORMAL_LEVELS`. The payload stores the training rows and the
-selection; loading refits the chosen models (deterministic for the seed).
+The chosen model's CV+ intervals (jackknife+ after k-fold,
+:class:`~surrogate.surfaces.cvplus.CVPlus`, equal to MAPIE's
+``CrossConformalRegressor(method="plus")``) are available at the levels of
+:data:`CONFORMAL_LEVELS` that the number of trials reaches. The payload stores
+the training rows and the selection; loading refits the chosen models
+(deterministic for the seed).
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ from surrogate.errors import InputError
 from surrogate.paper import WHEEL_RADIUS_M
 from surrogate.surfaces.between import bracket
 from surrogate.surfaces.calibration import Calibration
+from surrogate.surfaces.cvplus import CVPlus
 from surrogate.surfaces.dataset import TAU_SUFFIX, base_metric, is_tau_metric
 from surrogate.surfaces.regime import (
     CREEP_S,
@@ -167,8 +170,6 @@ class DecisionSet:
 
     def __init__(self, rows, *, forms, chosen, ho_levels_m, seed, cv_folds,
                  radius_m=WHEEL_RADIUS_M, scores=()):
-        from mapie.regression import CrossConformalRegressor
-
         self.rows = rows.reset_index(drop=True)
         self.forms = forms
         self.chosen = dict(chosen)
@@ -183,20 +184,16 @@ class DecisionSet:
             X, y = self.design(m)
             est = candidate(name, m, forms[m], self.seed)
             self.models[m] = est.fit(X, y)
-            # a level 1 - a needs more than 1 / a out-of-fold residuals
-            levels = tuple(lv for lv in CONFORMAL_LEVELS if y.size * (1 - lv) >= 1 + 1e-6)
+            cp = CVPlus(est, _splits(y.size, self.cv_folds, self.seed)).fit(X, y)
+            levels = cp.levels_reachable(CONFORMAL_LEVELS)
             self.conformal_levels[m] = levels
             if not levels:
                 continue
-            cp = CrossConformalRegressor(est, confidence_level=list(levels),
-                                         method="plus", cv=_splits(y.size, self.cv_folds,
-                                                                   self.seed),
-                                         random_state=self.seed)
-            self.conformal[m] = cp.fit_conformalize(X, y)
-            _, pis = cp.predict_interval(X)
-            self.coverage[m] = {f"{lv:g}": float(np.mean((y >= pis[:, 0, k])
-                                                         & (y <= pis[:, 1, k])))
-                                for k, lv in enumerate(levels)}
+            self.conformal[m] = cp
+            self.coverage[m] = {}
+            for lv in levels:
+                lo, hi = cp.predict_interval(X, lv)
+                self.coverage[m][f"{lv:g}"] = float(np.mean((y >= lo) & (y <= hi)))
 
     def design(self, metric: str):
         """``(X, y)`` pooled rows of a base metric (finite responses only)."""
@@ -284,12 +281,10 @@ class DecisionSet:
         lv = CONFORMAL_LEVELS[k[0]]
         if lv not in self.conformal_levels.get(m, ()):
             n = int(np.isfinite(self.rows[m].to_numpy(float)).sum())
-            raise InputError(f"the conformal interval of {m} at level {lv:g} needs more than "
-                             f"{round(1 / (1 - lv))} trials, the fits have {n}; lower the level "
-                             "or set constraint.interval = 'observation'")
-        _, pis = self.conformal[m].predict_interval(self.features(metric, ho_m, X))
-        j = self.conformal_levels[m].index(lv)
-        lo, hi = pis[:, 0, j], pis[:, 1, j]
+            raise InputError(f"the conformal interval of {m} at level {lv:g} needs at least "
+                             f"{math.ceil(lv / (1 - lv) - 1e-9)} trials, the fits have {n}; "
+                             "lower the level or set constraint.interval = 'observation'")
+        lo, hi = self.conformal[m].predict_interval(self.features(metric, ho_m, X), lv)
         if self.calibration is None:
             return lo, hi
         return self.calibration.apply(m, lv, ho_m, lo, hi)

@@ -72,6 +72,6 @@ def test_a_level_the_data_cannot_reach_is_a_one_line_error():
     assert n < 100
     lo, hi = small.predict_interval(M, 0.05, [[9.0, 2.0]], level=0.95, kind="conformal")
     assert lo[0] < hi[0]
-    with pytest.raises(InputError, match=r"level 0.99 needs more than 100 trials") as err:
+    with pytest.raises(InputError, match=r"level 0.99 needs at least 99 trials") as err:
         small.predict_interval(M, 0.05, [[9.0, 2.0]], level=0.99, kind="conformal")
     assert "\n" not in str(err.value)
