@@ -285,12 +285,9 @@ def _verify_run(ctx):
 def _calibrated_fits(ctx, report) -> None:
     """With decision models: their conformal intervals calibrated on this closed loop,
     written as ``verify/fits.calibrated.json`` (the fits of later checks and rounds)."""
-    from surrogate.optimise import load_fits
-
-    fits = ctx.result("fit", "fit", "fits.json")
-    fits = load_fits(fits) if isinstance(fits, (str, Path)) else fits
-    if getattr(fits, "decision", None) is None:
+    if not ctx.study.fit.decision:
         return
+    from surrogate.optimise import load_fits
     from surrogate.verify.calibration import calibrate_fits
 
     fits = load_fits(ctx.path("fit", "fits.json"))  # a copy: the fit stage's stays as fitted

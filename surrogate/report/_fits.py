@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import html
 import json
 from pathlib import Path
@@ -94,19 +95,32 @@ def between_heights_table(fits_path: Path) -> str:
                      "RMSE of its own fit", "n"], body, left=1))
 
 
+@functools.lru_cache(maxsize=4)
+def _loaded(path: str, mtime_ns: int, size: int):
+    from surrogate.optimise import load_fits
+
+    return load_fits(path)
+
+
+def read_fits(path: Path):
+    """The fits of ``path``, loaded once per report (a FITS.json with decision models
+    refits them on load, seconds each); the report only reads them."""
+    st = Path(path).stat()
+    return _loaded(str(path), st.st_mtime_ns, st.st_size)
+
+
 def surface_figures(ctx) -> str:
     """Per-height fits of every metric from ``fits.json`` and the dataset, parity, residuals."""
 
     from surrogate._plotting import png
     from surrogate.doe import read_dataset
     from surrogate.sim import SimConfig
-    from surrogate.surfaces.fitset import FitSet
     from surrogate.surfaces.plots import surfaces_by_height
 
     fits, data = ctx.path("fit", "fits.json"), ctx.path("doe", "dataset.csv")
     if not (fits.is_file() and data.is_file()):
         return ""
-    fs = FitSet.from_json(fits)
+    fs = read_fits(fits)
     df = read_dataset(data)
     wr = SimConfig.from_dict(ctx.study.simulator).vehicle.wheel_radius_m
     parts = []

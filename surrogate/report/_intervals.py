@@ -69,9 +69,9 @@ def _decisions(fits_path) -> str:
     """The table of ``fits.decision_table()``; empty without it."""
     if not fits_path.is_file():
         return ""
-    from surrogate.surfaces.fitset import FitSet
+    from surrogate.report._fits import read_fits
 
-    get = getattr(FitSet.from_json(fits_path), "decision_table", None)
+    get = getattr(read_fits(fits_path), "decision_table", None)
     if get is None:
         return ""
     frame = get()

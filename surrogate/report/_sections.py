@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from surrogate.report._fits import read_fits
 from surrogate.report._markup import figure, file_figure, fmt, table
 
 
@@ -87,7 +88,7 @@ def table_figures(ctx) -> str:
     the policy map) and the Pareto sets of a low, a middle and a high cell, the table's
     choice starred and listed under the figure."""
     from surrogate._plotting import png
-    from surrogate.optimise import load_fits, read_table
+    from surrogate.optimise import read_table
     from surrogate.optimise.plots import (
         pareto_cells,
         pareto_choices,
@@ -124,7 +125,7 @@ def table_figures(ctx) -> str:
             "the optimiser: travel bound, crossing and tip-over probabilities, grip)"
             if policy else "the ε-constraint Pareto set of the damping")
     parts.append(figure(
-        png(pareto_fronts(load_fits(fits), _optimise_config(ctx), cells, crossing)),
+        png(pareto_fronts(read_fits(fits), _optimise_config(ctx), cells, crossing)),
         "Pareto sets of three cells",
         f"Pareto sets of three cells, low, middle and high in speed and height ({where}): "
         f"{kind}, ΔEc against the pitch rate (left) and against CDWO (right); colour: c_AV; "
