@@ -217,7 +217,7 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
     out.mkdir(parents=True, exist_ok=True)
     verify_csv, fits, table, data = inputs.verify_csv, inputs.fits, inputs.table, inputs.data
     points, summary = _read_verify(verify_csv)
-    frames = [points]
+    frames, checked = [points], [fits]  # each closed loop and the fits checked on it
     rows = [_round_row(0, 0, 0, fits, _table_of(table), summary, None, 0.0)]
     details = [{"round": 0, "prediction_error_by_band": summary.get("prediction_error_by_band"),
                 "interval_coverage": summary.get("interval_coverage")}]
@@ -229,8 +229,10 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
         batch = _select(points, fits, options, inputs, n, r)
         trials, simulated = _run_batch(batch, rdir, inputs)
         data = pd.concat([data, read_dataset(trials)], ignore_index=True)
-        fits, table, points, summary = _refit_verify(data, rdir, inputs, options, r, frames)
+        fits, table, points, summary = _refit_verify(data, rdir, inputs, options, r,
+                                                     frames, checked)
         frames.append(points)
+        checked.append(fits)
         spent += len(batch.points)
         rows.append(_round_row(r, len(batch.points), spent, fits, table, summary,
                                batch.new_level_m, time.perf_counter() - t0))
@@ -246,7 +248,7 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
         # the fits a later check of the refined table reads
         from surrogate.verify.calibration import calibrate_fits
 
-        calibrate_fits(fits, frames)
+        calibrate_fits(fits, frames, scored_by=checked)
         fits.to_json(out / "fits.calibrated.json")
     return rows
 
@@ -285,18 +287,19 @@ def _run_batch(batch, rdir, inputs) -> tuple[Path, int]:
     return trials, int(result.n_simulated)
 
 
-def _refit_verify(data, rdir, inputs, options, r, frames):
+def _refit_verify(data, rdir, inputs, options, r, frames, checked):
     from surrogate.stages.fit import fit_dataset
     from surrogate.stages.optimise import optimise_fits
     from surrogate.stages.verify import verify_closed_loop
 
     fits = fit_dataset(data, inputs.fit_options, out=rdir / "fits.json")
     if getattr(fits, "decision", None) is not None:
-        # the decision models' intervals calibrated on every earlier closed loop: the
-        # round's robust rules use them, and its verification checks them on new points
+        # the decision models' intervals calibrated on every earlier closed loop, each
+        # scored with the fits checked on it (this round's trials lie next to its points):
+        # the round's robust rules use them, and its verification checks them on new points
         from surrogate.verify.calibration import calibrate_fits
 
-        calibrate_fits(fits, frames)
+        calibrate_fits(fits, frames, scored_by=checked)
         fits.to_json(rdir / "fits.json")
     table = optimise_fits(fits, inputs.optimise_config, out=rdir / "table.csv",
                           flight=inputs.flight)

@@ -4,7 +4,8 @@
 (``verify.csv``: the decisions and the simulated metrics), computes the
 decision models' CV+ interval of every metric at each point (the τ-aware
 surrogate under a constant torque, as the prediction error does), scores the
-outcomes against them and sets the split-conformal factors of
+outcomes against them (or against the intervals of the fits each closed loop checked,
+``scored_by``) and sets the split-conformal factors of
 :class:`~surrogate.surfaces.calibration.Calibration` on the fits: from then on
 ``fits.predict_interval(..., kind="conformal")`` is the calibrated interval.
 The points compared are those of the prediction error (the simulations that
@@ -57,15 +58,21 @@ def _scores(decision, df: pd.DataFrame, m: str) -> dict:
     return out
 
 
-def calibrate_fits(fits, frames) -> Calibration:
+def calibrate_fits(fits, frames, scored_by=None) -> Calibration:
     """Set on ``fits`` the closed-loop calibration of its conformal intervals.
 
     Parameters
     ----------
     fits : FitSet
-        Fits with decision models (``fits.decision``).
+        Fits with decision models (``fits.decision``): the ones calibrated.
     frames : sequence of pandas.DataFrame
         Per-point frames of verifications (``verify.csv``), the calibration set.
+    scored_by : sequence of FitSet, optional
+        For each frame, the fits whose intervals score it (default: ``fits``). A
+        refinement round scores each earlier closed loop with the fits that were
+        checked on it: its own fits have trials chosen next to those points, and
+        scoring them there would flatter them. The factors (scores in units of the
+        CV+ half-width) then carry over to ``fits``, in the bands of ``fits``' heights.
 
     Returns
     -------
@@ -73,17 +80,23 @@ def calibrate_fits(fits, frames) -> Calibration:
         Also set as ``fits.decision.calibration`` (it enters the fits' JSON and digest).
     """
     decision = getattr(fits, "decision", None)
-    if decision is None:
+    frames = list(frames)
+    scorers = [fits] * len(frames) if scored_by is None else list(scored_by)
+    if decision is None or any(getattr(f, "decision", None) is None for f in scorers):
         raise InputError("calibrating intervals on the closed loop needs fits with decision "
                          "models; refit with decision = true ([fit] of the study)")
-    df = pd.concat(list(frames), ignore_index=True)
-    base = decision.uncalibrated()
+    if len(scorers) != len(frames):
+        raise InputError(f"calibration: {len(scorers)} fits score {len(frames)} frames; give "
+                         "one fits per frame")
     scores, ho = {}, {}
     for m in decision.chosen:
-        if m not in df:
+        parts = [(f.decision.uncalibrated(), df) for f, df in zip(scorers, frames, strict=True)
+                 if m in df and m in f.decision.chosen]
+        if not parts:
             continue
-        scores[m] = _scores(base, df, m)
-        ho[m] = df["ho_m"].to_numpy(float)
+        per = [_scores(base, df, m) for base, df in parts]
+        scores[m] = {lv: np.concatenate([p[lv] for p in per]) for lv in CONFORMAL_LEVELS}
+        ho[m] = np.concatenate([df["ho_m"].to_numpy(float) for _, df in parts])
     cal = Calibration.fit(scores, ho, fits.ho_levels_m, CONFORMAL_LEVELS)
     decision.calibration = cal
     return cal

@@ -75,3 +75,13 @@ def test_a_level_the_data_cannot_reach_is_a_one_line_error():
     with pytest.raises(InputError, match=r"level 0.99 needs at least 99 trials") as err:
         small.predict_interval(M, 0.05, [[9.0, 2.0]], level=0.99, kind="conformal")
     assert "\n" not in str(err.value)
+
+
+def test_each_closed_loop_is_scored_by_the_fits_checked_on_it(fits):
+    frame = _points(fits, 3, 300, 4.0)
+    other = FitSet.from_dict(fits.to_dict())
+    own = calibrate_fits(fits, [frame])
+    carried = calibrate_fits(other, [frame], scored_by=[fits])
+    assert carried.factors == own.factors and carried.n == own.n
+    with pytest.raises(InputError, match="one fits per frame"):
+        calibrate_fits(other, [frame, frame], scored_by=[fits])
