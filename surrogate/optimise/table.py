@@ -109,6 +109,15 @@ class _Setup:
         lim = cfg.constraint.dxw_limit_m
         self.dxw_limit = float(fits.dxw_limit_m if lim is None else lim)
         self.interval_kind = resolve_interval_kind(fits, cfg.constraint.interval)
+        if self.interval_kind == "conformal":
+            from surrogate.surfaces.decision import CONFORMAL_LEVELS
+
+            if not any(abs(cfg.constraint.level - lv) < 1e-12 for lv in CONFORMAL_LEVELS):
+                raise InputError(
+                    f"constraint.level must be one of "
+                    f"{', '.join(f'{lv:g}' for lv in CONFORMAL_LEVELS)} with the conformal "
+                    f"interval, got {cfg.constraint.level:g}; pick one or set "
+                    "constraint.interval = 'observation'")
         if not math.isfinite(self.dxw_limit) or self.dxw_limit <= 0:
             raise InputError(f"dxw limit must be a positive number of metres, got "
                              f"{self.dxw_limit}; set constraint.dxw_limit_m")
@@ -140,9 +149,14 @@ class _Setup:
             cols = {VC: V.ravel(), CAV: A.ravel()}
             X = np.stack([cols[n] for n in names], axis=1)
             pred = np.asarray(self.fits.predict(DXW, ho, X), float)
-            _, high = self.fits.predict_interval(DXW, ho, X, level=c.level,
-                                                 kind=self.interval_kind)
-            half = (np.asarray(high, float) - pred).reshape(vc.size, cav.size)
+            low, high = self.fits.predict_interval(DXW, ho, X, level=c.level,
+                                                   kind=self.interval_kind)
+            # the bound's distance above the prediction; a conformal interval may be of a
+            # model other than the prediction's (the decision model's): its own half-width
+            high = np.asarray(high, float)
+            above = (high - pred if self.interval_kind != "conformal"
+                     else 0.5 * (high - np.asarray(low, float)))
+            half = above.reshape(vc.size, cav.size)
             if not np.all(np.isfinite(half)):
                 raise InputError(f"prediction bound of {DXW!r} at hO = {ho:g} m is not finite")
             m = m + np.maximum(half.max(axis=1), 0.0)

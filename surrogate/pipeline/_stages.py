@@ -323,6 +323,9 @@ def _refine_run(ctx):
     fits = ctx.result("fit", "fit", "fits.json")
     fits = load_fits(fits) if isinstance(fits, (str, Path)) else fits
     box = {k: v for k, v in fits.design_box.items() if k in ("vc_m_s", "cav_ns_mm", "tau_nm")}
+    if "tau_nm" in box:  # the fits' tau axis is the mean applied torque, braking included;
+        # a constant-torque trial commands a drive torque (as the campaign and the optimiser)
+        box["tau_nm"] = (max(0.0, box["tau_nm"][0]), box["tau_nm"][1])
     sim = _sim_config_file(ctx)
     inputs = RefineInputs(
         data=data, fits=fits, table=ctx.result("optimise", "optimise", "table.csv"),

@@ -101,9 +101,19 @@ def _read_verify(csv_path) -> tuple:
 def _residuals(points, combine) -> np.ndarray:
     from surrogate.doe.sequential import point_residuals
 
-    errors = {m: points[f"error_{m}"].to_numpy(float) for m in METRICS
-              if f"error_{m}" in points}
-    values = {m: points[m].to_numpy(float) for m in errors}
+    # the points the prediction error compares: simulations that ran, and the landing
+    # pitch where the vehicle landed on its wheels (its surfaces are fitted on those)
+    ok = (points["status"] == "ok").to_numpy() if "status" in points else np.ones(len(points), bool)
+    errors, values = {}, {}
+    for m in METRICS:
+        if f"error_{m}" not in points:
+            continue
+        sel = ok.copy()
+        if m == "landing_pitch_deg" and "lands_on_wheels" in points:
+            sel &= points["lands_on_wheels"].astype(str).str.lower().isin(
+                ("true", "1", "1.0")).to_numpy()
+        errors[m] = np.where(sel, points[f"error_{m}"].to_numpy(float), np.nan)
+        values[m] = np.where(sel, points[m].to_numpy(float), np.nan)
     return point_residuals(errors, values, combine)
 
 
@@ -159,7 +169,7 @@ def _round_row(r, n_round, spent, fits, table, summary, new_level, seconds) -> d
                "table", {}).get("fraction", math.nan),
            "fallback_share": _fallback_share(table), "seconds": round(seconds, 3)}
     err = summary.get("prediction_error", {})
-    cov = summary.get("interval_coverage", {}) or {}
+    cov = (summary.get("interval_coverage") or {}).get("metrics", {})
     for m in METRICS:
         row[f"error_{m}"] = err.get(m, {}).get("rel_mean_abs", math.nan)
         if m in cov:
@@ -279,7 +289,9 @@ def _run_batch(batch, rdir, inputs) -> tuple[Path, int]:
     from surrogate.stages.doe import run_doe
 
     frame = pd.DataFrame(batch.points, columns=["ho_m", "vc_m_s", "cav_ns_mm", "tau_nm"])
-    frame.to_csv(rdir / "batch.csv", index=False, float_format="%.10g")
+    from surrogate._atomic import write_text
+
+    write_text(rdir / "batch.csv", frame.to_csv(index=False, float_format="%.10g"))
     design = points_design(batch.points, config=inputs.design_config, name=rdir.name,
                            source=str(rdir / "batch.csv"))
     trials = rdir / "trials.csv"
@@ -314,7 +326,6 @@ def _refit_verify(data, rdir, inputs, options, r, frames, checked):
 
 
 def _write_outputs(out: Path, rows, details, last: Path) -> None:
-    import shutil
 
     import pandas as pd
 
@@ -324,10 +335,10 @@ def _write_outputs(out: Path, rows, details, last: Path) -> None:
     write_set({out / "rounds.csv": frame.to_csv(index=False, float_format="%.10g"),
                out / "rounds.json": json.dumps({"rounds": rows, "details": details},
                                                indent=1, default=_plain)})
-    if last.name != "round_0":
-        for name in ("fits.json", "table.csv", "table.meta.json"):
-            if (last / name).is_file():
-                shutil.copyfile(last / name, out / name)
+    if last.name != "round_0":  # the last round's fits and table, written as one set
+        write_set({out / name: (last / name).read_text()
+                   for name in ("fits.json", "table.csv", "table.meta.json")
+                   if (last / name).is_file()})
     refine_figure(frame, out / "refine.png")
 
 

@@ -136,9 +136,12 @@ def _num(x):
     return x if math.isfinite(x) else None
 
 
-def _choose(errors: dict) -> str:
+def _choose(errors: dict, metric: str = "", n: int = 0) -> str:
     """The selection rule of the module docstring, on out-of-fold errors."""
     maes = {k: float(np.mean(np.abs(e))) for k, e in errors.items() if e is not None}
+    if not maes:
+        raise InputError(f"decision model of {metric}: no candidate can be cross-validated on "
+                         f"its {n} trials; fit with decision = false or add trials")
     best = min(maes, key=lambda k: (maes[k], CANDIDATES.index(k)))
     if best == "polynomial" or errors.get("polynomial") is None:
         return best
@@ -236,7 +239,7 @@ class DecisionSet:
                 except (InputError, ValueError) as exc:
                     logger.warning("%s: candidate %s is not cross-validated (%s)", m, name, exc)
                     errors[name] = None
-            chosen[m] = _choose(errors)
+            chosen[m] = _choose(errors, m, int(y.size))
             for name, e in errors.items():
                 for h in (None, *np.unique(ho)):
                     at = np.ones(y.size, bool) if h is None else np.isclose(ho, h)
@@ -307,7 +310,7 @@ class DecisionSet:
                     row["n"] = s["n"]
                     row[f"cv_mae_{s['candidate']}"] = s["cv_mae"]
                     row[f"cv_rmse_{s['candidate']}"] = s["cv_rmse"]
-            row["coverage_95"] = self.coverage[m]["0.95"]
+            row["coverage_95"] = self.coverage.get(m, {}).get("0.95", math.nan)
             out.append(row)
         return pd.DataFrame(out).astype({c: float for c in out[0] if c.startswith("cv_")}) \
             if out else pd.DataFrame(columns=["metric", "chosen", "n"])

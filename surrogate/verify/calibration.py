@@ -21,6 +21,7 @@ from surrogate.errors import InputError
 from surrogate.surfaces.calibration import Calibration, scores_of
 from surrogate.surfaces.decision import CONFORMAL_LEVELS
 from surrogate.verify.frames import LANDING
+from surrogate.verify.prediction import metric_name
 
 __all__ = ["calibrate_fits"]
 
@@ -28,11 +29,12 @@ __all__ = ["calibrate_fits"]
 def _compared(df: pd.DataFrame, m: str) -> np.ndarray:
     sel = (df["status"] == "ok").to_numpy() & np.isfinite(df[m].to_numpy(float))
     if m == LANDING and "lands_on_wheels" in df:
-        sel &= df["lands_on_wheels"].astype(str).str.lower().isin(("true", "1")).to_numpy()
+        sel &= df["lands_on_wheels"].astype(str).str.lower().isin(
+            ("true", "1", "1.0")).to_numpy()
     return sel
 
 
-def _scores(decision, df: pd.DataFrame, m: str) -> dict:
+def _scores(fits, decision, df: pd.DataFrame, m: str) -> dict:
     """``{level: scores}`` of the points of ``df`` (NaN where not compared)."""
     n = len(df)
     tau = pd.to_numeric(df["tau_nm"], errors="coerce").to_numpy(float)
@@ -44,11 +46,11 @@ def _scores(decision, df: pd.DataFrame, m: str) -> dict:
     ho = df["ho_m"].to_numpy(float)
     vc, cav = df["vc_m_s"].to_numpy(float), df["cav_ns_mm"].to_numpy(float)
     out = {lv: np.full(n, np.nan) for lv in CONFORMAL_LEVELS}
-    for mask, name, X in (
-            (sel & ~const, m, np.column_stack([vc, cav])),
-            (sel & const, m + "@tau", np.column_stack([vc, cav, tau]))):
-        if not mask.any():
+    for mask, is_const in ((sel & ~const, False), (sel & const, True)):
+        name = metric_name(fits, m, is_const)
+        if name is None or not mask.any():
             continue
+        X = np.column_stack([vc, cav, tau] if name.endswith("@tau") else [vc, cav])
         for lv in CONFORMAL_LEVELS:
             try:
                 lo, hi = decision.predict_interval(name, ho[mask], X[mask], lv)
@@ -94,7 +96,9 @@ def calibrate_fits(fits, frames, scored_by=None) -> Calibration:
                  if m in df and m in f.decision.chosen]
         if not parts:
             continue
-        per = [_scores(base, df, m) for base, df in parts]
+        per = [_scores(f, f.decision.uncalibrated(), df, m)
+               for f, df in zip(scorers, frames, strict=True)
+               if m in df and m in f.decision.chosen]
         scores[m] = {lv: np.concatenate([p[lv] for p in per]) for lv in CONFORMAL_LEVELS}
         ho[m] = np.concatenate([df["ho_m"].to_numpy(float) for _, df in parts])
     cal = Calibration.fit(scores, ho, fits.ho_levels_m, CONFORMAL_LEVELS)

@@ -37,6 +37,8 @@ def test_two_rounds_run_and_rounds_csv_has_the_columns(refined):
     assert rounds["round"].tolist() == [0, 1, 2]
     assert set(ROUND_COLUMNS) <= set(rounds.columns)
     assert {"error_delta_ec_j", "error_pitch_rate_t2_rad_s"} <= set(rounds.columns)
+    assert {"coverage_delta_ec_j", "coverage_cdwo_s"} <= set(rounds.columns)
+    assert rounds["coverage_delta_ec_j"].between(0, 1).all()
     assert rounds["trials_spent"].tolist() == [0, 20, 40]
     assert rounds["n_levels"].tolist() == [3, 4, 5]  # each round adds a height
     for f in ("rounds.json", "refine.png", "fits.json", "table.csv", "table.meta.json"):
