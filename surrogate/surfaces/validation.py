@@ -86,7 +86,10 @@ def frame_predictions(fitset, df: pd.DataFrame, metric: str, kind: str = "auto")
     ho = pd.to_numeric(rows["ho_m"], errors="coerce")
     rows = rows[(ho >= lo - 1e-9) & (ho <= hi + 1e-9)]
     if is_tau_metric(metric):
-        pass  # every trial, at its mean torque
+        # every trial at its mean torque; a decision model's constant-torque twin is the
+        # constant-torque policy's surface: only those trials
+        if getattr(fitset, "decision", None) is not None and "torque_policy" in rows.columns:
+            rows = rows[rows["torque_policy"].astype(str) == "constant"]
     elif fitset.has_torque_factor and "torque_policy" in rows.columns:
         hold = rows[rows["torque_policy"].astype(str) == "hold-speed"]
         rows = hold if len(hold) else rows
