@@ -41,7 +41,7 @@ NOT_EXECUTED = {
     "pip install": "installs the package: the test runs in that installation",
     "python3 -m venv": "creates and installs a virtual environment: the test runs in one",
     "dask ": "starts a Dask scheduler or worker on other machines",
-    "surrogate run studies/paper.toml": "the main job, about 4 min on 2 cores; "
+    "surrogate run studies/paper.toml": "the main job, about 5 min on 2 cores; "
     "tests/pipeline run the same command on studies/quick.toml",
     "surrogate calibrate": "a least-squares fit or a screening of vehicles, minutes of "
     "simulations; tests/sensitivity/test_sensitivity_cli.py runs it on a tiny reference",
@@ -229,7 +229,8 @@ def test_the_main_jobs_times_quoted_are_the_measured_ones():
     wall = f"{figures['wall_s']} s"
     for page in (ROOT / "README.md", DOCS / "quickstart.rst", DOCS / "reproducing.rst"):
         text = " ".join(page.read_text().split())
-        assert wall in text and "about 4 min" in text, page
+        about = f"about {round(figures['wall_s'] / 60)} min"
+        assert wall in text and about in text, page
         assert figures["command"] in text or page.name == "quickstart.rst", page
     text = " ".join((DOCS / "reproducing.rst").read_text().split())
     for stage, seconds in figures["stages_s"].items():
