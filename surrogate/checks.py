@@ -24,7 +24,11 @@ import numpy as np
 
 from surrogate.errors import InputError
 
+#: Interval kinds a robust rule of the optimiser may ask for (``constraint.interval``).
+INTERVAL_CHOICES = ("auto", "observation", "conformal")
+
 __all__ = [
+    "INTERVAL_CHOICES",
     "SYMBOL_PREFIX",
     "check_prefix",
     "check_seed",

@@ -249,7 +249,7 @@ def _read_frame(path: Path, text: str):
     else:
         df["feasible"] = True
     if "torque_policy" in df.columns:
-        bad = sorted(set(df["torque_policy"].astype(str)) - set(POLICY_CODES))
+        bad = sorted({str(v) for v in df["torque_policy"]} - set(POLICY_CODES))  # NaN: 'nan'
         if bad:
             raise InputError(f"{path}: column 'torque_policy' has the value {bad[0]!r}; "
                              f"allowed: {', '.join(POLICY_CODES)}")

@@ -178,3 +178,15 @@ def test_line_ends_do_not_change_what_is_read(tmp_path):
     crlf = read_table(tmp_path / "t.csv")
     assert crlf.meta["table_sha256_read"] == lf.meta["table_sha256_read"]
     assert crlf.frame.equals(lf.frame)
+
+
+def test_a_row_cut_short_is_a_one_line_error(tmp_path):
+    from surrogate.crossing_table import read_table
+    from surrogate.errors import InputError
+
+    path = tmp_path / "table.csv"
+    path.write_text("vc_m_s,ho_m,cav_ns_mm,tau_nm,feasible,torque_policy\n"
+                    "3,0.02,1,0,True,hold-speed\n3,0.07,1,0,True,hold-speed\n"
+                    "9,0.02,1,0,True,hold-speed\n9,0.07,1,0\n")
+    with pytest.raises(InputError, match="torque_policy' has the value 'nan'"):
+        read_table(path)

@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from surrogate._typedconfig import ConfigMapping, read_toml, spec, typed
+from surrogate.checks import INTERVAL_CHOICES
 from surrogate.crossing_table import MOTOR_TORQUE_LIMIT_NM, check_breakpoints, table_limits
 from surrogate.errors import InputError
 from surrogate.paper import CAV_MAX_NS_MM, CAV_MIN_NS_MM, WHEEL_RADIUS_M
-from surrogate.surfaces.interval_kind import INTERVAL_CHOICES
 
 __all__ = [
     "GridConfig",

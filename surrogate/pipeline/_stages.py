@@ -285,7 +285,7 @@ def _verify_run(ctx):
 def _calibrated_fits(ctx, report) -> None:
     """With decision models: their conformal intervals calibrated on this closed loop,
     written as ``verify/fits.calibrated.json`` (the fits of later checks and rounds)."""
-    if not ctx.study.fit.decision:
+    if not getattr(getattr(ctx.study, "fit", None), "decision", False):
         return
     from surrogate.optimise import load_fits
     from surrogate.verify.calibration import calibrate_fits
@@ -297,7 +297,7 @@ def _calibrated_fits(ctx, report) -> None:
 
 def _verify_outputs(ctx):
     out = [ctx.path("verify", "verify.csv")]
-    if ctx.study.fit.decision:
+    if getattr(getattr(ctx.study, "fit", None), "decision", False):
         out.append(ctx.path("verify", "fits.calibrated.json"))
     return out
 

@@ -10,12 +10,10 @@ hold it and the observation interval otherwise.
 
 from __future__ import annotations
 
+from surrogate.checks import INTERVAL_CHOICES
 from surrogate.errors import InputError
 
 __all__ = ["INTERVAL_CHOICES", "interval_kinds", "resolve_interval_kind"]
-
-#: The values of an interval option (``constraint.interval``).
-INTERVAL_CHOICES = ("auto", "observation", "conformal")
 
 
 def interval_kinds(fits) -> tuple:

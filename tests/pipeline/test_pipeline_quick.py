@@ -18,8 +18,8 @@ def _run(study, cwd, *extra):
     actions = {}
     for line in proc.stdout.splitlines():
         parts = line.split()
-        if parts[:2] == ["flight", "disabled"]:  # the quick study runs no flight law
-            continue
+        if parts[:2] in (["flight", "disabled"], ["refine", "disabled"]):
+            continue  # the quick study runs no flight law and no refinement
         if len(parts) >= 2 and parts[1] in ("ran", "skipped", "disabled"):
             actions[parts[0]] = parts[1]
     return actions, proc.stdout

@@ -31,7 +31,8 @@ SET = {
     "fit": {"seed": (7, 7), "cv_folds": (3, 3),
             "models": ({"dxw_max_m": "poly22"}, (("dxw_max_m", "poly22"),)),
             "nonnegative": (["dxw_max_m"], ("dxw_max_m",)), "robust": ("bisquare", "bisquare"),
-            "normalize": (False, False), "select": (False, False), "gp": (True, True)},
+            "normalize": (False, False), "select": (False, False), "gp": (True, True),
+            "decision": (True, True)},
     "export": {"formats": (["json", "cint"], ("json", "cint")), "prefix": ("veh", "veh"),
                "target": ("host", "host")},
 }
