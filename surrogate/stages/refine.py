@@ -100,6 +100,7 @@ def _read_verify(csv_path) -> tuple:
 
 def _residuals(points, combine) -> np.ndarray:
     from surrogate.doe.sequential import point_residuals
+    from surrogate.surfaces.dataset import lands_on_wheels
 
     # the points the prediction error compares: simulations that ran, and the landing
     # pitch where the vehicle landed on its wheels (its surfaces are fitted on those)
@@ -110,8 +111,7 @@ def _residuals(points, combine) -> np.ndarray:
             continue
         sel = ok.copy()
         if m == "landing_pitch_deg" and "lands_on_wheels" in points:
-            sel &= points["lands_on_wheels"].astype(str).str.lower().isin(
-                ("true", "1", "1.0")).to_numpy()
+            sel &= lands_on_wheels(points).to_numpy()
         errors[m] = np.where(sel, points[f"error_{m}"].to_numpy(float), np.nan)
         values[m] = np.where(sel, points[m].to_numpy(float), np.nan)
     return point_residuals(errors, values, combine)

@@ -19,9 +19,10 @@ import pandas as pd
 
 from surrogate.errors import InputError
 from surrogate.surfaces.calibration import Calibration, scores_of
+from surrogate.surfaces.dataset import lands_on_wheels
 from surrogate.surfaces.decision import CONFORMAL_LEVELS
+from surrogate.verify.coverage import conformal_intervals
 from surrogate.verify.frames import LANDING
-from surrogate.verify.prediction import metric_name
 
 __all__ = ["calibrate_fits"]
 
@@ -29,8 +30,7 @@ __all__ = ["calibrate_fits"]
 def _compared(df: pd.DataFrame, m: str) -> np.ndarray:
     sel = (df["status"] == "ok").to_numpy() & np.isfinite(df[m].to_numpy(float))
     if m == LANDING and "lands_on_wheels" in df:
-        sel &= df["lands_on_wheels"].astype(str).str.lower().isin(
-            ("true", "1", "1.0")).to_numpy()
+        sel &= lands_on_wheels(df).to_numpy()
     return sel
 
 
@@ -40,23 +40,16 @@ def _scores(fits, decision, df: pd.DataFrame, m: str) -> dict:
     tau = pd.to_numeric(df["tau_nm"], errors="coerce").to_numpy(float)
     if "torque_policy" in df:
         tau = np.where(df["torque_policy"].astype(str) == "constant", tau, np.nan)
-    const = np.isfinite(tau)
     sel = _compared(df, m)
-    y = df[m].to_numpy(float)
-    ho = df["ho_m"].to_numpy(float)
-    vc, cav = df["vc_m_s"].to_numpy(float), df["cav_ns_mm"].to_numpy(float)
+    y = np.where(sel, df[m].to_numpy(float), np.nan)  # NaN scores where not compared
+    cols = [df[c].to_numpy(float) for c in ("vc_m_s", "ho_m", "cav_ns_mm")]
     out = {lv: np.full(n, np.nan) for lv in CONFORMAL_LEVELS}
-    for mask, is_const in ((sel & ~const, False), (sel & const, True)):
-        name = metric_name(fits, m, is_const)
-        if name is None or not mask.any():
+    for lv in CONFORMAL_LEVELS:
+        try:
+            lo, hi = conformal_intervals(fits, decision, m, cols[0], cols[1], cols[2], tau, lv)
+        except InputError:  # too few trials for the level: it stays uncalibrated
             continue
-        X = np.column_stack([vc, cav, tau] if name.endswith("@tau") else [vc, cav])
-        for lv in CONFORMAL_LEVELS:
-            try:
-                lo, hi = decision.predict_interval(name, ho[mask], X[mask], lv)
-            except InputError:  # too few trials for the level: it stays uncalibrated
-                continue
-            out[lv][mask] = scores_of(y[mask], lo, hi)
+        out[lv] = scores_of(y, lo, hi)
     return out
 
 

@@ -26,8 +26,8 @@ from surrogate.surfaces.interval_kind import resolve_interval_kind
 from surrogate.verify.intervals import wilson_interval
 from surrogate.verify.prediction import height_bands, metric_name
 
-__all__ = ["COVERAGE_RANGE", "MIN_POINTS", "coverage_lines", "coverage_stats", "interval_coverage",
-           "predict_intervals", "verify_interval_kind"]
+__all__ = ["COVERAGE_RANGE", "MIN_POINTS", "conformal_intervals", "coverage_lines",
+           "coverage_stats", "interval_coverage", "predict_intervals", "verify_interval_kind"]
 
 #: The coverage of a right 95 % interval lies in this range (``in_range``).
 COVERAGE_RANGE = (0.90, 0.99)
@@ -58,7 +58,7 @@ def predict_intervals(fits, vc, ho, cav, tau, metrics, kind: str, level: float =
 def _intervals_of(fits, m, vc, ho, cav, tau, kind, level):
     decision = getattr(fits, "decision", None)
     if kind == "conformal" and decision is not None:
-        return _conformal_of(fits, decision, m, vc, ho, cav, tau, level)
+        return conformal_intervals(fits, decision, m, vc, ho, cav, tau, level)
     lo, hi = np.full(len(vc), math.nan), np.full(len(vc), math.nan)
     for k, (v, h, c, t) in enumerate(zip(vc, ho, cav, tau, strict=True)):
         name = metric_name(fits, m, math.isfinite(t))
@@ -73,8 +73,10 @@ def _intervals_of(fits, m, vc, ho, cav, tau, kind, level):
     return lo, hi
 
 
-def _conformal_of(fits, decision, m, vc, ho, cav, tau, level):
-    """The conformal intervals of all the points in two calls (hold-speed, constant)."""
+def conformal_intervals(fits, decision, m, vc, ho, cav, tau, level):
+    """The conformal intervals of ``decision`` (the fits' own, or a view of it) at all the
+    points, in two calls (hold-speed points, constant-torque points: tau NaN or not); the
+    surrogate of each is ``metric_name``'s."""
     vc, ho, cav, tau = (np.asarray(a, float) for a in (vc, ho, cav, tau))
     lo, hi = np.full(vc.size, math.nan), np.full(vc.size, math.nan)
     const = np.isfinite(tau)
