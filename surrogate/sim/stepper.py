@@ -27,6 +27,7 @@ from surrogate.sim.config import GRAVITY_M_S2, SimConfig
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.drivetrain import Drivetrain
 from surrogate.sim.events import CrossingEvents
+from surrogate.sim.fastloop import STAGE_DONE, STAGE_READ, fast_loop
 from surrogate.sim.flightloop import FlightHook, NoFlight
 from surrogate.sim.forces import REDUCED_MAP, Suspension, reduced_inverse_mass
 from surrogate.sim.model import (
@@ -178,85 +179,112 @@ def _constants(scene: _Scene, cfg: SimConfig, controller) -> np.ndarray:
     return k
 
 
+_PYBULLET_CALLS = (p.getJointStates, p.setJointMotorControlArray, p.stepSimulation,
+                   p.setPhysicsEngineParameter, p.calculateMassMatrix)
+
+
+def _loop_arrays(scene: _Scene, trial: Trial, controller, r: float, ticks: int):
+    """The :data:`~surrogate.sim.stepforces.LOOP_STATE` array and the
+    :class:`~surrogate.sim.stepforces.StepMemory` arrays at the start of the run."""
+    loop = np.array([controller.initial_cav_ns_mm, controller.initial_cav_ns_mm,
+                     scene.susp.c_long, trial.vc_m_s / r, ticks, 0.0, 0.0])
+    mem = StepMemory()
+    return loop, (mem.ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)
+
+
+def _decide(decide, loop, vx_m_s: float, ho_m: float, t_s: float) -> dict:
+    """The controller's decision at the detection, stored in ``loop``; its record."""
+    cav_cmd, tau_cmd = decide(vx_m_s, ho_m)
+    loop[1] = cav_cmd
+    return {"decision_t_s": t_s, "cav_command_ns_mm": float(cav_cmd),
+            "tau_command_nm": None if tau_cmd is None else float(tau_cmd)}
+
+
 def _step_loop(scene: _Scene, trial: Trial, cfg: SimConfig, client: int, controller):
     """Step the scene until the run is over: (records, status, message, decision, unconverged).
 
-    Per step: read the joint states, run the flight law if one of its instants is due,
-    the mass matrix when due, the compiled step (:func:`~surrogate.sim.stepforces.step_kernel`),
-    the wheel torque, apply the forces and step.
+    Per step: read the joint states, the flight law at its instants, the mass matrix when
+    due, :func:`~surrogate.sim.stepforces.step_kernel`, the wheel torque, apply the forces,
+    step; :mod:`~surrogate.sim.fastloop` runs the steps that need no Python.
     """
     sol, events, policy, body, hook = cfg.solver, scene.events, scene.policy, scene.body, \
         scene.flight
-    r, h = scene.geo[0], scene.geo[3]
-    tick_s, ticks = policy.tick_s, policy.base
+    r, h, tick_s, ticks = scene.geo[0], scene.geo[3], policy.tick_s, policy.base
     dt = ticks * tick_s
     decision, decide, wheel_torque = None, controller.decide, hook.wheel_torque
     all_joints, torque_mode = list(range(N_JOINTS)), p.TORQUE_CONTROL
-    get_states, set_forces = p.getJointStates, p.setJointMotorControlArray
-    step, set_param, mass_matrix = p.stepSimulation, p.setPhysicsEngineParameter, \
-        p.calculateMassMatrix
+    get_states, set_forces, step, set_param, mass_matrix = _PYBULLET_CALLS
     isfinite, S, kernel = math.isfinite, REDUCED_MAP, step_kernel
-    status, message = "ok", ""
     max_ticks = int(round(sol.max_time_s / tick_s))
     mass_every = sol.mass_matrix_interval_steps * policy.base  # ticks
-    n_tick, last_mass, obstacle_contact, row = 0, -10**18, False, 0
+    n_tick, last_mass, obstacle_contact, row, status, message = 0, -10**18, False, 0, "ok", ""
     k, ev = _constants(scene, cfg, controller), events.state
-    loop = np.array([controller.initial_cav_ns_mm, controller.initial_cav_ns_mm,
-                     scene.susp.c_long, trial.vc_m_s / r, ticks, 0.0, 0.0])  # LOOP_STATE
-    mem, minv2, forces = StepMemory(), np.zeros((8, 8)), np.zeros(N_JOINTS)
-    memory = (mem.ints, mem.floats, mem.dists, mem.feats, mem.J, mem.v0, mem.f)
+    loop, memory = _loop_arrays(scene, trial, controller, r, ticks)
+    minv2, forces = np.zeros((8, 8)), np.zeros(N_JOINTS)
     rec = np.empty((4096, len(RECORD_FIELDS)))
     clip, next_instant, active = scene.clip, hook.next_instant, hook.active
     (w_lo, w_hi), (t_lo, t_hi) = scene.drive.plain_band_rad_s, scene.drive.plain_torque_nm
+    fast = fast_loop(scene, client, hook, (max_ticks, mass_every, policy.base), memory,
+                     (k, loop, ev, minv2, forces))
     while n_tick < max_ticks:
-        t = n_tick * tick_s
-        ((X, vX, _, _), (Z, vZ, _, _), (th, thd, _, _), (qfx, vfx, _, _), (qfz, vfz, _, _),
-         (_, wf, _, _), (qrz, vrz, _, _), (_, wr, _, _)) = get_states(
-            body, READ_JOINTS, physicsClientId=client)
-        if n_tick >= next_instant:  # the flight law's sample or control instant
-            next_instant, active = hook.tick(n_tick, th, thd, vX, vZ, wf, wr), hook.active
-        if (n_tick - last_mass >= (policy.base if obstacle_contact else mass_every)
-                and isfinite(X + Z + th + qfx + qfz + qrz)):
-            M = mass_matrix(body, [X, Z, th, qfx, qfz, 0.0, qfx, qfz, 0.0, qrz, 0.0, qrz,
-                                   0.0], physicsClientId=client)
-            minv2 = reduced_inverse_mass(np.fromiter(chain(*M), float, N_JOINTS**2), S)
-            last_mass = n_tick
-        if row == len(rec):
-            rec = np.concatenate((rec, np.empty_like(rec)))
-        state = (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr)
-        code, new_ticks, obstacle_contact, climbing, still = kernel(
-            k, loop, ev, minv2, *memory, forces, rec, row, t, next_instant - n_tick, active,
-            *state)
-        if code == STEP_DECIDE:  # once, at the detection: nothing was done yet
-            cav_cmd, tau_cmd = decide(vX, h)
-            loop[1] = cav_cmd
-            decision = {"decision_t_s": t, "cav_command_ns_mm": float(cav_cmd),
-                        "tau_command_nm": None if tau_cmd is None else float(tau_cmd)}
-            code, new_ticks, obstacle_contact, climbing, still = kernel(
-                k, loop, ev, minv2, *memory, forces, rec, row, t, next_instant - n_tick,
-                active, *state)
-        if code >= STEP_NONFINITE:
-            status = "diverged"
-            message = (f"non-finite state at t={t:.5f} s" if code == STEP_NONFINITE
-                       else f"wheel sank through the terrain at t={t:.5f} s")
-            break
-        if new_ticks != ticks:
-            ticks = new_ticks
+        stage = STAGE_READ
+        if fast is not None and n_tick < next_instant and events.rest_ref is None:
+            (stage, n_tick, ticks, last_mass, obstacle_contact, row, code, new_ticks,
+             climbing, still, state, tau_f, tau_r) = fast.run(
+                rec, n_tick, ticks, last_mass, obstacle_contact, row, next_instant, active,
+                hook.torque_nm if active else 0.0)
             dt = ticks * tick_s
-            set_param(fixedTimeStep=dt, physicsClientId=client)
-        # --- drive torque (one command, the motor line per axle) ---
-        tau = wheel_torque(t, climbing, r * (0.5 * (wf + wr)), dt)
-        if w_lo < wf < w_hi and w_lo < wr < w_hi and t_lo <= tau <= t_hi:
-            tau_f = tau_r = tau  # both axles where the line is just the current limits
-        else:
-            tau_f, tau_r = clip(tau, wf), clip(tau, wr)
-        fl = forces.tolist()
-        fl[5] = fl[8] = fl[5] + tau_f
-        fl[10] = fl[12] = fl[10] + tau_r
-        set_forces(body, all_joints, torque_mode, forces=fl, physicsClientId=client)
-        out = rec[row]
-        out[15], out[16] = tau_f, tau_r
-        row += 1
+            if stage != STAGE_READ:
+                X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr = state
+            elif n_tick >= max_ticks:
+                continue
+        t = n_tick * tick_s
+        if stage == STAGE_READ:
+            ((X, vX, _, _), (Z, vZ, _, _), (th, thd, _, _), (qfx, vfx, _, _), (qfz, vfz, _, _),
+             (_, wf, _, _), (qrz, vrz, _, _), (_, wr, _, _)) = get_states(
+                body, READ_JOINTS, physicsClientId=client)
+            if n_tick >= next_instant:  # the flight law's sample or control instant
+                next_instant, active = hook.tick(n_tick, th, thd, vX, vZ, wf, wr), hook.active
+            if (n_tick - last_mass >= (policy.base if obstacle_contact else mass_every)
+                    and isfinite(X + Z + th + qfx + qfz + qrz)):
+                M = mass_matrix(body, [X, Z, th, qfx, qfz, 0.0, qfx, qfz, 0.0, qrz, 0.0, qrz,
+                                       0.0], physicsClientId=client)
+                minv2[:, :] = reduced_inverse_mass(np.fromiter(chain(*M), float, N_JOINTS**2), S)
+                last_mass = n_tick
+            if row == len(rec):
+                rec = np.concatenate((rec, np.empty_like(rec)))
+            state = (X, Z, th, vX, vZ, thd, qfx, qfz, vfx, vfz, wf, qrz, vrz, wr)
+            code, new_ticks, obstacle_contact, climbing, still = kernel(
+                k, loop, ev, minv2, *memory, forces, rec, row, t, next_instant - n_tick, active,
+                *state)
+        if stage != STAGE_DONE:
+            if code == STEP_DECIDE:  # once, at the detection: nothing was done yet
+                decision = _decide(decide, loop, vX, h, t)
+                code, new_ticks, obstacle_contact, climbing, still = kernel(
+                    k, loop, ev, minv2, *memory, forces, rec, row, t, next_instant - n_tick,
+                    active, *state)
+            if code >= STEP_NONFINITE:
+                status, message = "diverged", (
+                    f"non-finite state at t={t:.5f} s" if code == STEP_NONFINITE
+                    else f"wheel sank through the terrain at t={t:.5f} s")
+                break
+            if new_ticks != ticks:
+                ticks = new_ticks
+                dt = ticks * tick_s
+                set_param(fixedTimeStep=dt, physicsClientId=client)
+            # --- drive torque (one command, the motor line per axle) ---
+            tau = wheel_torque(t, climbing, r * (0.5 * (wf + wr)), dt)
+            if w_lo < wf < w_hi and w_lo < wr < w_hi and t_lo <= tau <= t_hi:
+                tau_f = tau_r = tau  # both axles where the line is just the current limits
+            else:
+                tau_f, tau_r = clip(tau, wf), clip(tau, wr)
+            fl = forces.tolist()
+            fl[5] = fl[8] = fl[5] + tau_f
+            fl[10] = fl[12] = fl[10] + tau_r
+            set_forces(body, all_joints, torque_mode, forces=fl, physicsClientId=client)
+            out = rec[row]
+            out[15], out[16] = tau_f, tau_r
+            row += 1
         done = code != STEP_OK
         if code == STEP_STRIKE:
             events.stop_reason = f"chassis struck the terrain at t={t:.4f} s"

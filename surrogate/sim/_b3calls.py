@@ -1,0 +1,100 @@
+"""pybullet's calls of the step loop, compiled: the same C calls in the same order as
+pybullet.c's ``getJointStates``, ``setJointMotorControlArray`` (torque control),
+``stepSimulation``, ``calculateMassMatrix`` and ``setPhysicsEngineParameter``
+(``fixedTimeStep`` only), on a client's C handle (:mod:`surrogate.sim._b3`).
+
+Each takes ``fp``, the addresses of :data:`surrogate.sim._b3.FUNCTIONS`, and the
+handle ``h``; each returns False where pybullet would raise (a failed status).
+"""
+
+from __future__ import annotations
+
+from surrogate.sim._b3 import CMD_ACTUAL_STATE_DONE, CMD_MASS_MATRIX_DONE, c_call
+from surrogate.sim._jit import compiled
+
+__all__ = ["probe", "read_states", "set_torques", "step", "mass_matrix", "set_time_step"]
+
+_can_submit = c_call("i:p")
+_submit = c_call("p:pp")
+_status_type = c_call("i:p")
+_state_init = c_call("p:pi")
+_joint_state = c_call("i:ppip")
+_control_init = c_call("p:pii")
+_set_torque = c_call("i:pid")
+_step_init = c_call("p:p")
+_mass_init = c_call("p:pipi")
+_mass_flags = c_call("v:pi")
+_mass_result = c_call("i:pppp")
+_param_init = c_call("p:p")
+_param_dt = c_call("i:pd")
+_CAN, _SUBMIT, _TYPE, _STATE, _JOINT, _CONTROL, _TORQUE, _STEP, _MASS, _FLAGS, _MASS_OUT, \
+    _PARAM, _DT = range(13)
+_SENSOR = 9  # doubles in struct b3JointSensorState
+
+
+@compiled
+def probe(fp, h, body, out):
+    """1 if the handle's client answers and joint 0's state reads into ``out[:9]``."""
+    if _can_submit(fp[_CAN], h) == 0:
+        return 0
+    status = _submit(fp[_SUBMIT], h, _state_init(fp[_STATE], h, body))
+    if _status_type(fp[_TYPE], status) != CMD_ACTUAL_STATE_DONE:
+        return 0
+    return _joint_state(fp[_JOINT], h, status, 0, out)
+
+
+@compiled
+def read_states(fp, h, body, joints, sensor, out):
+    """Position and velocity of each of ``joints`` into ``out`` (2 per joint), one request."""
+    status = _submit(fp[_SUBMIT], h, _state_init(fp[_STATE], h, body))
+    if _status_type(fp[_TYPE], status) != CMD_ACTUAL_STATE_DONE:
+        return False
+    for i in range(len(joints)):
+        if _joint_state(fp[_JOINT], h, status, joints[i], sensor) == 0:
+            return False
+        out[2 * i] = sensor[0]
+        out[2 * i + 1] = sensor[1]
+    return True
+
+
+@compiled
+def set_torques(fp, h, body, mode, dofs, torques):
+    """Torque control of the joints whose velocity indices are ``dofs``: one command."""
+    cmd = _control_init(fp[_CONTROL], h, body, mode)
+    for i in range(len(dofs)):
+        _set_torque(fp[_TORQUE], cmd, dofs[i], torques[i])
+    _submit(fp[_SUBMIT], h, cmd)
+    return True
+
+
+@compiled
+def step(fp, h):
+    """One ``stepSimulation``."""
+    if _can_submit(fp[_CAN], h) == 0:
+        return False
+    _submit(fp[_SUBMIT], h, _step_init(fp[_STEP], h))
+    return True
+
+
+@compiled
+def mass_matrix(fp, h, body, q, dof, out):
+    """The mass matrix at positions ``q``, row by row into ``out`` (len(q)**2 values)."""
+    cmd = _mass_init(fp[_MASS], h, body, q, len(q))
+    _mass_flags(fp[_FLAGS], cmd, 0)
+    status = _submit(fp[_SUBMIT], h, cmd)
+    if _status_type(fp[_TYPE], status) != CMD_MASS_MATRIX_DONE:
+        return False
+    _mass_result(fp[_MASS_OUT], h, status, dof, 0)
+    if dof[0] != len(q):
+        return False
+    _mass_result(fp[_MASS_OUT], h, status, 0, out)
+    return True
+
+
+@compiled
+def set_time_step(fp, h, dt):
+    """``setPhysicsEngineParameter(fixedTimeStep=dt)``."""
+    cmd = _param_init(fp[_PARAM], h)
+    _param_dt(fp[_DT], cmd, dt)
+    _submit(fp[_SUBMIT], h, cmd)
+    return True
