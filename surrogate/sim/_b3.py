@@ -5,22 +5,19 @@ pybullet's C module exports Bullet's client API (``b3SubmitClientCommandAndWaitS
 module-local array, ``sPhysicsClients1``, indexed by the ``physicsClientId``. The
 array is not exported, but the module's ELF symbol table names it: its address is
 its symbol value plus the module's load bias (the run-time address of an exported
-function less that function's symbol value). :func:`bullet_api` finds both, checks
-them on a client of its own (the handle's client answers, and a joint state read
-through the C API equals ``getJointStates``') and returns the functions' addresses;
+function less that function's symbol value). :func:`locate` finds both and the
+functions' addresses (:func:`surrogate.sim._b3calls.bullet_api` checks them);
 :func:`client_handle` reads one client's handle. :func:`c_call` calls such an
 address from numba-compiled code (an address, not a ctypes object, so the compiled
 code caches across processes).
 
-Without a symbol table (a stripped build), with a different layout or on a failed
-check, :func:`bullet_api` returns None and says why once in the log: the step loop
-then stays in Python.
+Without a symbol table (a stripped build) or with a different layout, :func:`locate`
+says why.
 """
 
 from __future__ import annotations
 
 import ctypes
-import logging
 import struct
 
 import numpy as np
@@ -30,10 +27,8 @@ from numba.extending import intrinsic
 
 from surrogate._pybullet import pybullet as p
 
-__all__ = ["FUNCTIONS", "bullet_api", "client_handle", "c_call", "CMD_ACTUAL_STATE_DONE",
+__all__ = ["FUNCTIONS", "locate", "client_handle", "c_call", "CMD_ACTUAL_STATE_DONE",
            "CMD_MASS_MATRIX_DONE", "CONTROL_MODE_TORQUE"]
-
-_log = logging.getLogger(__name__)
 
 #: The C functions the compiled loop calls, in the order of :func:`bullet_api`'s array.
 FUNCTIONS = (
@@ -50,6 +45,7 @@ CONTROL_MODE_TORQUE = 1
 _TABLE = "sPhysicsClients1"
 _MAX_CLIENTS = 1024
 _ANCHOR = "b3CanSubmitCommand"
+#: what :func:`surrogate.sim._b3calls.bullet_api` found: "addrs" and "table"
 _state: dict = {}
 
 
@@ -84,7 +80,7 @@ def _elf_symbols(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, int]
     return out
 
 
-def _locate():
+def locate():
     """(function addresses, address of the handle table), or a reason string."""
     if p.TORQUE_CONTROL != CONTROL_MODE_TORQUE:
         return "pybullet's TORQUE_CONTROL is not Bullet's CONTROL_MODE_TORQUE"
@@ -109,49 +105,6 @@ def client_handle(client: int) -> int:
     if table is None or not 0 <= client < _MAX_CLIENTS:
         return 0
     return ctypes.c_void_p.from_address(table + 8 * client).value or 0
-
-
-def _check(addrs) -> str:
-    """'' if the handles and the C API work on a client of their own, else what failed."""
-    from surrogate.sim._b3calls import probe  # compiled: imported only when needed
-
-    client = p.connect(p.DIRECT)
-    try:
-        body = p.createMultiBody(
-            1.0, -1, -1, [0, 0, 1], linkMasses=[0.5], linkCollisionShapeIndices=[-1],
-            linkVisualShapeIndices=[-1], linkPositions=[[0.1, 0, 0]],
-            linkOrientations=[[0, 0, 0, 1]], linkInertialFramePositions=[[0, 0, 0]],
-            linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
-            linkJointTypes=[p.JOINT_REVOLUTE], linkJointAxis=[[0, 1, 0]],
-            physicsClientId=client)
-        p.resetJointState(body, 0, 0.25, -1.5, physicsClientId=client)
-        h = client_handle(client)
-        if h == 0:
-            return f"{_TABLE}[{client}] is empty"
-        got = np.zeros(9)
-        if probe(addrs, h, body, got) != 1:
-            return "the handle's client does not answer"
-        want = p.getJointStates(body, [0], physicsClientId=client)[0]
-        if got[0] != want[0] or got[1] != want[1]:
-            return f"the C API read {got[:2]} where getJointStates read {want[:2]}"
-        return ""
-    finally:
-        p.disconnect(physicsClientId=client)
-
-
-def bullet_api():
-    """The addresses of :data:`FUNCTIONS` (int64 array), or None without a usable C API."""
-    if "addrs" not in _state:
-        found = _locate()
-        reason = found if isinstance(found, str) else ""
-        if not reason:
-            _state["table"] = found[1]
-            reason = _check(found[0])
-        _state["addrs"] = None if reason else found[0]
-        if reason:
-            _state.pop("table", None)
-            _log.info("step loop in Python: %s", reason)
-    return _state["addrs"]
 
 
 _IR = {"p": ir.IntType(64), "i": ir.IntType(32), "d": ir.DoubleType(), "v": ir.VoidType()}

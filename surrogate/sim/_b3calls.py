@@ -5,14 +5,24 @@ pybullet.c's ``getJointStates``, ``setJointMotorControlArray`` (torque control),
 
 Each takes ``fp``, the addresses of :data:`surrogate.sim._b3.FUNCTIONS`, and the
 handle ``h``; each returns False where pybullet would raise (a failed status).
+:func:`bullet_api` checks the C API on a client of its own (the handle's client
+answers, a joint state read through it equals ``getJointStates``') and returns the
+addresses, or None, saying why once in the log: the step loop then stays in Python.
 """
 
 from __future__ import annotations
 
+import logging
+
+import numpy as np
+
+from surrogate._pybullet import pybullet as p
+from surrogate.sim import _b3
 from surrogate.sim._b3 import CMD_ACTUAL_STATE_DONE, CMD_MASS_MATRIX_DONE, c_call
 from surrogate.sim._jit import compiled
 
-__all__ = ["probe", "read_states", "set_torques", "step", "mass_matrix", "set_time_step"]
+__all__ = ["bullet_api", "probe", "read_states", "set_torques", "step", "mass_matrix",
+           "set_time_step"]
 
 _can_submit = c_call("i:p")
 _submit = c_call("p:pp")
@@ -29,7 +39,7 @@ _param_init = c_call("p:p")
 _param_dt = c_call("i:pd")
 _CAN, _SUBMIT, _TYPE, _STATE, _JOINT, _CONTROL, _TORQUE, _STEP, _MASS, _FLAGS, _MASS_OUT, \
     _PARAM, _DT = range(13)
-_SENSOR = 9  # doubles in struct b3JointSensorState
+_log = logging.getLogger(__name__)
 
 
 @compiled
@@ -98,3 +108,45 @@ def set_time_step(fp, h, dt):
     _param_dt(fp[_DT], cmd, dt)
     _submit(fp[_SUBMIT], h, cmd)
     return True
+
+
+def _check(addrs) -> str:
+    """'' if the handles and the C API work on a client of their own, else what failed."""
+    client = p.connect(p.DIRECT)
+    try:
+        body = p.createMultiBody(
+            1.0, -1, -1, [0, 0, 1], linkMasses=[0.5], linkCollisionShapeIndices=[-1],
+            linkVisualShapeIndices=[-1], linkPositions=[[0.1, 0, 0]],
+            linkOrientations=[[0, 0, 0, 1]], linkInertialFramePositions=[[0, 0, 0]],
+            linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
+            linkJointTypes=[p.JOINT_REVOLUTE], linkJointAxis=[[0, 1, 0]],
+            physicsClientId=client)
+        p.resetJointState(body, 0, 0.25, -1.5, physicsClientId=client)
+        h = _b3.client_handle(client)
+        if h == 0:
+            return f"{_b3._TABLE}[{client}] is empty"
+        got = np.zeros(9)
+        if probe(addrs, h, body, got) != 1:
+            return "the handle's client does not answer"
+        want = p.getJointStates(body, [0], physicsClientId=client)[0]
+        if got[0] != want[0] or got[1] != want[1]:
+            return f"the C API read {got[:2]} where getJointStates read {want[:2]}"
+        return ""
+    finally:
+        p.disconnect(physicsClientId=client)
+
+
+def bullet_api():
+    """The addresses of :data:`~surrogate.sim._b3.FUNCTIONS` (int64 array), or None."""
+    state = _b3._state
+    if "addrs" not in state:
+        found = _b3.locate()
+        reason = found if isinstance(found, str) else ""
+        if not reason:
+            state["table"] = found[1]
+            reason = _check(found[0])
+        state["addrs"] = None if reason else found[0]
+        if reason:
+            state.pop("table", None)
+            _log.info("step loop in Python: %s", reason)
+    return state["addrs"]

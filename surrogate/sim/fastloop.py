@@ -30,7 +30,14 @@ import numpy as np
 from surrogate._pybullet import pybullet as p
 from surrogate.control.speed import SpeedController
 from surrogate.sim import _b3
-from surrogate.sim._b3calls import mass_matrix, read_states, set_time_step, set_torques, step
+from surrogate.sim._b3calls import (
+    bullet_api,
+    mass_matrix,
+    read_states,
+    set_time_step,
+    set_torques,
+    step,
+)
 from surrogate.sim._jit import compiled
 from surrogate.sim.flightloop import FlightHook, NoFlight
 from surrogate.sim.forces import REDUCED_MAP, reduced_inverse_mass
@@ -243,7 +250,7 @@ def fast_loop(scene, client: int, hook, cst, memory, arrays) -> FastLoop | None:
     if (getattr(torque, "__func__", None) is not SpeedController.wheel_torque
             or not isinstance(speed, SpeedController)):
         return None
-    fp = _b3.bullet_api()
+    fp = bullet_api()
     handle = _b3.client_handle(client) if fp is not None else 0
     if handle == 0:
         return None

@@ -16,6 +16,7 @@ from surrogate.control.motor import MotorLine
 from surrogate.control.speed import SpeedController
 from surrogate.control.vehicle import ControllerSpec, OpenLoopController, TableController
 from surrogate.sim import SimConfig, _b3, fastloop, validate_trial
+from surrogate.sim._b3calls import bullet_api
 from surrogate.sim.drivetrain import Drivetrain
 from surrogate.sim.stepper import run_trial
 
@@ -65,7 +66,7 @@ def _run(case, compiled, monkeypatch):
 
 @pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
 def test_compiled_loop_is_bitwise_the_python_loop(case, monkeypatch):
-    if _b3.bullet_api() is None:
+    if bullet_api() is None:
         pytest.skip("pybullet's C API is not usable here")
     fast, n_fast = _run(case, True, monkeypatch)
     slow, n_slow = _run(case, False, monkeypatch)
@@ -96,7 +97,7 @@ def test_a_custom_torque_runs_in_python(monkeypatch):
 def test_without_the_c_api_the_loop_runs_in_python(monkeypatch, caplog):
     monkeypatch.setattr(_b3, "_state", {})
     monkeypatch.setattr(_b3, "_elf_symbols", lambda path, names: {})
-    with caplog.at_level(logging.INFO, logger="surrogate.sim._b3"):
+    with caplog.at_level(logging.INFO, logger="surrogate.sim._b3calls"):
         traj, calls = _run(CASES[0], True, monkeypatch)
     assert calls == 0 and traj.status == "ok"
     assert "step loop in Python" in caplog.text and "symbol table" in caplog.text
@@ -109,7 +110,7 @@ def test_a_file_without_a_symbol_table_has_no_symbols(tmp_path):
 
 
 def test_the_handle_table_is_pybullets():
-    if _b3.bullet_api() is None:
+    if bullet_api() is None:
         pytest.skip("pybullet's C API is not usable here")
     from surrogate._pybullet import pybullet as p
 
