@@ -21,6 +21,10 @@ against 0.197 s per trial, 26.8 against 31.7 us per step (ratio 3.0 against 3.5)
 step loop alone 24.4 against 30.3 us (ratio 2.7 against 3.3). The profiler puts 59 %
 of the loop in pybullet's calls (stepSimulation 40 %, about 1.1 bare steps; reading
 and setting the joints 17 %), 41 % in ours.
+The compiled step loop on Bullet's C API (``surrogate.sim.fastloop``) against the Python
+loop, both in one run (``--repeats 3``, medians, shared machine): see docs/physics.rst.
+``--campaign`` times 25 trials (hO 25..100 % wr x vc 3..15 m/s, c_AV 1.6) one after
+the other on each path.
 """
 
 import argparse
@@ -33,7 +37,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pybullet as p
 
-from surrogate.sim import SimConfig, simulate, validate_trial
+from surrogate.sim import SimConfig, fastloop, simulate, validate_trial
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.convergence import crossing_error, refined_config
 from surrogate.sim.model import VehicleGeometry, build_vehicle
@@ -116,43 +120,79 @@ def convergence(jobs: int) -> None:
           f"max {100 * worst.max():.2f} % at {out[k][0]}, over 1 %: {int((worst > 0.01).sum())}")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--repeats", type=int, default=9)
-    ap.add_argument("--convergence", action="store_true")
-    ap.add_argument("--jobs", type=int, default=2)
-    args = ap.parse_args()
-    cfg = SimConfig()
+def trial_step_us(cfg: SimConfig, repeats: int):
+    """Median wall time of one ``simulate`` (s) and per step (us), and the last result."""
     walls, per_step = [], []
-    for _ in range(args.repeats):
+    for _ in range(repeats):
         t0 = time.perf_counter()
         res = simulate(0.5 * WR, 9.0, 1.6, config=cfg)
         wall = time.perf_counter() - t0
         walls.append(wall)
         per_step.append(wall / res.row["n_steps"] * 1e6)
+    return statistics.median(walls), statistics.median(per_step), res
+
+
+def campaign_s(cfg: SimConfig) -> float:
+    """Wall time of 25 trials, one after the other."""
+    t0 = time.perf_counter()
+    for h in (0.25, 0.5, 0.8, 0.9, 1.0):
+        for v in (3.0, 6.0, 9.0, 12.0, 15.0):
+            simulate(h * WR, v, 1.6, config=cfg)
+    return time.perf_counter() - t0
+
+
+def compare_paths(cfg: SimConfig, repeats: int, campaign: bool) -> None:
+    """Both step loops, side by side: per-step cost and its ratio to a bare step."""
+    rows = {}
+    for name, on in (("compiled", True), ("python", False)):
+        fastloop.COMPILED = on
+        simulate(0.5 * WR, 9.0, 1.6, config=cfg)  # compile, warm up
+        wall, step_us, res = trial_step_us(cfg, repeats)
+        loop_us, loop_n = loop_step_us(cfg, repeats)
+        rows[name] = (wall, step_us, loop_us, campaign_s(cfg) if campaign else None)
+    fastloop.COMPILED = True
     n = res.row["n_steps"]
+    bare = statistics.median(bare_step_us(cfg, n) for _ in range(repeats))
+    bare_loop = statistics.median(bare_step_us(cfg, loop_n) for _ in range(repeats))
+    print(f"bare stepSimulation on the same multibody: {bare:.1f} us ({n} steps), "
+          f"{bare_loop:.1f} us ({loop_n} steps)")
+    print(f"{'path':10s} {'trial s':>8s} {'us/step':>8s} {'ratio':>6s} {'loop us':>8s} "
+          f"{'ratio':>6s} {'25 trials s':>12s}")
+    for name, (wall, step_us, loop_us, camp) in rows.items():
+        print(f"{name:10s} {wall:8.3f} {step_us:8.1f} {step_us / bare:6.2f} {loop_us:8.1f} "
+              f"{loop_us / bare_loop:6.2f} {'' if camp is None else f'{camp:12.2f}'}")
+
+
+def print_split(cfg: SimConfig) -> None:
+    """The profiler's split of each path's step loop."""
+    for name, on in (("compiled", True), ("python", False)):
+        fastloop.COMPILED = on
+        split = profile_split(cfg)
+        ours = split.get("ours", 0.0)
+        print(f"split of the {name} step loop's time (cProfile, own time): pybullet's Python "
+              f"calls {100 * (1 - ours):.0f} % ("
+              + ", ".join(f"{k} {100 * v:.0f} %" for k, v in split.items() if k != "ours")
+              + f"), ours {100 * ours:.0f} %")
+    fastloop.COMPILED = True
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeats", type=int, default=9)
+    ap.add_argument("--convergence", action="store_true")
+    ap.add_argument("--campaign", action="store_true")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    cfg = SimConfig()
+    res = simulate(0.5 * WR, 9.0, 1.6, config=cfg)
     dts = res.trajectory["dt"]
-    bare = statistics.median(bare_step_us(cfg, n) for _ in range(args.repeats))
-    med_wall = statistics.median(walls)
-    med_step = statistics.median(per_step)
     kinds = ", ".join(f"{int(np.sum(np.isclose(dts, d)))} of {d:g} s" for d in np.unique(dts))
-    print(f"trial hO=50%wr vc=9 m/s c_AV=1.6 Ns/mm: {n} steps ({kinds}), "
-          f"{res.trajectory['t'][-1]:.3f} s simulated (to the landing)")
-    print(f"one trial, median of {args.repeats}: {med_wall:.3f} s (before: "
-          f"{BEFORE['trial_s']:.2f} s)")
-    print(f"per step: {med_step:.1f} us; bare stepSimulation on the same multibody: "
-          f"{bare:.1f} us; ratio {med_step / bare:.2f} (before: {BEFORE['step_us']:.0f} us, "
-          f"ratio {BEFORE['ratio']:.1f})")
-    loop_us, loop_n = loop_step_us(cfg, args.repeats)
-    bare_loop = statistics.median(bare_step_us(cfg, loop_n) for _ in range(args.repeats))
-    print(f"step loop alone (run_trial, no metrics), median of {args.repeats}: {loop_us:.1f} us "
-          f"per step; bare stepSimulation {bare_loop:.1f} us; ratio {loop_us / bare_loop:.2f}")
-    split = profile_split(cfg)
-    ours = split.get("ours", 0.0)
-    print("split of the step loop's time (cProfile, own time): pybullet "
-          f"{100 * (1 - ours):.0f} % ("
-          + ", ".join(f"{k} {100 * v:.0f} %" for k, v in split.items() if k != "ours")
-          + f"), ours {100 * ours:.0f} %")
+    print(f"trial hO=50%wr vc=9 m/s c_AV=1.6 Ns/mm: {res.row['n_steps']} steps ({kinds}), "
+          f"{res.trajectory['t'][-1]:.3f} s simulated (to the landing); medians of "
+          f"{args.repeats}; loop: run_trial alone, no metrics (before: "
+          f"{BEFORE['trial_s']:.2f} s, {BEFORE['step_us']:.0f} us, ratio {BEFORE['ratio']:.1f})")
+    compare_paths(cfg, args.repeats, args.campaign)
+    print_split(cfg)
     if args.convergence:
         convergence(args.jobs)
 

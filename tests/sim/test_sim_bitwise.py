@@ -2,7 +2,8 @@
 ``tests/sim/data/trajectories_reference.npz``: nine open-loop trials (hO 25/50/90 % of
 the wheel radius x vc 3/9/15 m/s, c_AV 1.6 Ns/mm) and two with the flight law on. The
 file holds, per trial, a SHA-256 of the full array, its shape, every ~1/200th row and the
-last row, and the event instants."""
+last row, and the event instants. Both step loops: the compiled one
+(``surrogate.sim.fastloop``) and the Python one."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from surrogate.sim import SimConfig, validate_trial
+from surrogate.sim import SimConfig, fastloop, validate_trial
 from surrogate.sim.stepper import run_trial
 
 WR_M = 0.0745
@@ -27,8 +28,10 @@ def reference():
         return {k: ref[k] for k in ref.files}
 
 
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "python"])
 @pytest.mark.parametrize("i", range(11))
-def test_trajectory_is_bitwise_the_reference(reference, i):
+def test_trajectory_is_bitwise_the_reference(reference, i, compiled, monkeypatch):
+    monkeypatch.setattr(fastloop, "COMPILED", compiled)
     h, vc, cav, flight = reference[f"case{i}"]
     cfg = SimConfig()
     if flight:
