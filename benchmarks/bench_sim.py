@@ -89,7 +89,8 @@ def profile_split(cfg: SimConfig) -> dict[str, float]:
     stats = pstats.Stats(prof).stats
     split, total = {}, 0.0
     for (_, _, name), (_, _, own, _, _) in stats.items():
-        key = name[len("<built-in method pybullet."):-1] if "pybullet." in name else "ours"
+        key = (name[len("<built-in method pybullet."):-1] if "pybullet." in name
+               else "compiled loop" if name == "run_steps" else "ours")
         if key in ("connect", "disconnect", "resetSimulation", "createMultiBody",
                    "resetJointState", "createCollisionShape", "createVisualShape",
                    "changeDynamics", "setGravity"):
@@ -132,6 +133,31 @@ def trial_step_us(cfg: SimConfig, repeats: int):
     return statistics.median(walls), statistics.median(per_step), res
 
 
+def in_compiled_call_us(cfg: SimConfig, repeats: int) -> float:
+    """Median per-step time spent inside the compiled loop's calls (``run_steps``)."""
+    from surrogate.sim.stepper import run_trial
+
+    trial = validate_trial(0.5 * WR, 9.0, 1.6, None, cfg)
+    inner, spent, out = fastloop.run_steps, [0.0], []
+
+    def timed(*args):
+        t0 = time.perf_counter()
+        try:
+            return inner(*args)
+        finally:
+            spent[0] += time.perf_counter() - t0
+
+    fastloop.run_steps = timed
+    try:
+        for _ in range(repeats):
+            spent[0] = 0.0
+            n = len(run_trial(trial, cfg).data)
+            out.append(spent[0] / n * 1e6)
+    finally:
+        fastloop.run_steps = inner
+    return statistics.median(out)
+
+
 def campaign_s(cfg: SimConfig) -> float:
     """Wall time of 25 trials, one after the other."""
     t0 = time.perf_counter()
@@ -161,6 +187,10 @@ def compare_paths(cfg: SimConfig, repeats: int, campaign: bool) -> None:
     for name, (wall, step_us, loop_us, camp) in rows.items():
         print(f"{name:10s} {wall:8.3f} {step_us:8.1f} {step_us / bare:6.2f} {loop_us:8.1f} "
               f"{loop_us / bare_loop:6.2f} {'' if camp is None else f'{camp:12.2f}'}")
+    inside = in_compiled_call_us(cfg, repeats)
+    print(f"inside the compiled loop's calls: {inside:.1f} us per step, ratio "
+          f"{inside / bare_loop:.2f} (the rest of the loop's time is the trial's set-up: "
+          "connect, build, reset)")
 
 
 def print_split(cfg: SimConfig) -> None:
@@ -169,10 +199,13 @@ def print_split(cfg: SimConfig) -> None:
         fastloop.COMPILED = on
         split = profile_split(cfg)
         ours = split.get("ours", 0.0)
+        inner = split.get("compiled loop", 0.0)
         print(f"split of the {name} step loop's time (cProfile, own time): pybullet's Python "
-              f"calls {100 * (1 - ours):.0f} % ("
-              + ", ".join(f"{k} {100 * v:.0f} %" for k, v in split.items() if k != "ours")
-              + f"), ours {100 * ours:.0f} %")
+              f"calls {100 * (1 - ours - inner):.0f} % ("
+              + ", ".join(f"{k} {100 * v:.0f} %" for k, v in split.items()
+                          if k not in ("ours", "compiled loop"))
+              + f"), the compiled loop {100 * inner:.0f} %, the rest of ours "
+              f"{100 * ours:.0f} %")
     fastloop.COMPILED = True
 
 
