@@ -10,7 +10,9 @@ the generic ones here:
   identifier (:func:`check_prefix`); a seed fits 32 bits (:func:`check_seed`);
   a number is finite and in range (:func:`finite_number`);
 * a fitted surface has one finite coefficient per term, integer
-  non-negative exponents with one column per variable, a positive height.
+  non-negative exponents with one column per variable, a positive height;
+* a height's band between fitted heights is :func:`height_band`'s, for the
+  closed-loop check's bands, the calibration's and the refinement's alike.
 
 Every failure is a one-line :class:`~surrogate.errors.InputError`.
 """
@@ -26,8 +28,15 @@ from surrogate.errors import InputError
 
 #: Interval kinds a robust rule of the optimiser may ask for (``constraint.interval``).
 INTERVAL_CHOICES = ("auto", "observation", "conformal")
+#: The coverage (fraction of outcomes inside) of a right 95 % interval lies in this range:
+#: the ``in_range`` of the held-out validation, the closed-loop check and the report.
+COVERAGE_RANGE = (0.90, 0.99)
+#: Fewest points (over all heights or in a band of them) for which ``in_range`` is given.
+COVERAGE_MIN_POINTS = 20
 
 __all__ = [
+    "COVERAGE_MIN_POINTS",
+    "COVERAGE_RANGE",
     "INTERVAL_CHOICES",
     "SYMBOL_PREFIX",
     "check_prefix",
@@ -36,6 +45,7 @@ __all__ = [
     "finite_number",
     "check_surface_fit",
     "check_fit_contract",
+    "height_band",
 ]
 
 #: Text that may reach generated code: identifiers, hashes, version numbers.
@@ -166,3 +176,42 @@ def check_fit_contract(fits, source: str = "fits") -> None:
             if not np.all(np.isfinite(y)):
                 raise InputError(f"{source}: {m} at ho_m = {h:g} m predicts a non-finite value "
                                  f"inside the design box; {fix}")
+
+
+def height_band(ho_m, levels_m, clip: bool = False) -> np.ndarray:
+    """The band of each height between consecutive fitted heights.
+
+    Band ``i`` holds ``levels_m[i] < h <= levels_m[i + 1]`` and the lowest band also
+    ``levels_m[0]``: a point at an interior fitted height belongs to the band below it.
+
+    Parameters
+    ----------
+    ho_m : array-like
+        Heights (m).
+    levels_m : array-like
+        Fitted heights (m), increasing.
+    clip : bool, default False
+        Give a height outside the fitted range the nearest end band (else -1).
+
+    Returns
+    -------
+    numpy.ndarray
+        The band index of each height (int).
+
+    Examples
+    --------
+    >>> height_band([0.0, 0.1, 0.15, 0.2, 0.3], [0.0, 0.1, 0.2])
+    array([ 0,  0,  1,  1, -1])
+    >>> height_band([-0.1, 0.3], [0.0, 0.1, 0.2], clip=True)
+    array([0, 1])
+    """
+    lv = np.asarray(levels_m, dtype=float)
+    h = np.atleast_1d(np.asarray(ho_m, dtype=float))
+    n_bands = max(lv.size - 1, 1)
+    if lv.size == 0:
+        return np.zeros(h.size, int) if clip else np.full(h.size, -1)
+    b = np.searchsorted(lv, h, side="left") - 1
+    b = np.where(h == lv[0], 0, b)
+    if clip:
+        return np.clip(b, 0, n_bands - 1)
+    return np.where((b >= 0) & (b < lv.size - 1), b, -1)

@@ -62,6 +62,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from surrogate.checks import height_band
 from surrogate.errors import InputError
 
 __all__ = ["SearchBox", "Batch", "point_residuals", "band_scores", "level_batch",
@@ -181,6 +182,9 @@ def point_residuals(errors: Mapping[str, np.ndarray], values: Mapping[str, np.nd
 def band_scores(ho_m, residual, levels_m) -> list:
     """Mean residual of the points in each band between consecutive fitted heights.
 
+    The bands are :func:`~surrogate.checks.height_band`'s, as the closed-loop check's:
+    a point at an interior fitted height belongs to the band below it.
+
     Examples
     --------
     >>> band_scores([0.1, 0.3, 0.35], [1.0, 2.0, 4.0], [0.0, 0.2, 0.4])[1]
@@ -188,9 +192,10 @@ def band_scores(ho_m, residual, levels_m) -> list:
     """
     ho, res = np.asarray(ho_m, float), np.asarray(residual, float)
     lv = np.sort(np.asarray(levels_m, float))
+    band = height_band(ho, lv)
     out = []
     for i, (a, b) in enumerate(zip(lv[:-1], lv[1:], strict=True)):
-        inside = (ho >= a) & ((ho < b) if i < lv.size - 2 else (ho <= b))
+        inside = band == i
         out.append({"low_m": float(a), "high_m": float(b), "n": int(inside.sum()),
                     "score": float(res[inside].mean()) if inside.any() else 0.0})
     return out

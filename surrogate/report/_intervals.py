@@ -8,13 +8,13 @@ import html
 import json
 import math
 
+from surrogate.checks import COVERAGE_MIN_POINTS as _MIN_POINTS
+from surrogate.checks import COVERAGE_RANGE as _RANGE
 from surrogate.report._labels import human
 from surrogate.report._markup import MISSING, fmt, table
 
 __all__ = ["intervals_body"]
 
-_RANGE = (0.90, 0.99)
-_MIN_POINTS = 20
 _OVERALL = "all heights"
 
 

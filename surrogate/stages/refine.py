@@ -217,7 +217,9 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
     Round 0 is the main job (its verification, no trial spent). Round ``k`` writes
     ``round_k/`` (batch.csv, trials.csv and its store, fits.json, table.csv, verify.csv);
     an interrupted round rerun re-uses its stored trials. The last round's fits and
-    table are copied to ``fits.json`` and ``table.csv`` (+ meta) in ``out_dir``.
+    table are copied to ``fits.json`` and ``table.csv`` (+ meta) in ``out_dir``; with
+    decision models, ``fits.calibrated.json`` holds the last fits calibrated on the last
+    round's closed loop only.
     """
     import pandas as pd
 
@@ -254,13 +256,22 @@ def refine_rounds(inputs: RefineInputs, options: RefineOptions, out_dir) -> list
         log.info("refine round %d: %d trials (%d so far)", r, len(batch.points), spent)
     _write_outputs(out, rows, details, out / f"round_{len(rows) - 1}")
     if len(rows) > 1 and getattr(fits, "decision", None) is not None:
-        # the last fits' intervals calibrated on every closed loop, the last one included:
-        # the fits a later check of the refined table reads
-        from surrogate.verify.calibration import calibrate_fits
-
-        calibrate_fits(fits, frames, scored_by=checked)
-        fits.to_json(out / "fits.calibrated.json")
+        _final_calibration(fits, points, out / "fits.calibrated.json")
     return rows
+
+
+def _final_calibration(fits, points, path: Path) -> None:
+    """The last fits calibrated on the last round's closed loop alone, scored by them.
+
+    That closed loop is the one calibration set exchangeable with a later check of the
+    refined table: the same fits and table, and no trial was chosen next to its points
+    (refinement stops after it). The earlier loops were scored by earlier, coarser fits,
+    whose scores are distributed otherwise.
+    """
+    from surrogate.verify.calibration import calibrate_fits
+
+    calibrate_fits(fits, [points])
+    fits.to_json(path)
 
 
 def _select(points, fits, options, inputs, n, r):

@@ -21,7 +21,8 @@ probability at least ``1 - a`` (and below ``1 - a + 1/(n + 1)`` without ties).
 
 The factors are per base metric, per level of
 :data:`~surrogate.surfaces.decision.CONFORMAL_LEVELS` and per band of hO
-between consecutive fitted heights: a band's own factor where it holds at
+between consecutive fitted heights (:func:`~surrogate.checks.height_band`'s, a
+point at an interior height in the band below it): a band's own factor where it holds at
 least :data:`MIN_BAND_POINTS` calibration points and enough of them for the
 level (``ceil((n + 1)(1 - a)) <= n``), else the factor of all the points;
 with too few points even for that, the interval stays as CV+ gives it
@@ -34,6 +35,7 @@ import math
 
 import numpy as np
 
+from surrogate.checks import height_band
 from surrogate.errors import InputError
 
 __all__ = ["MIN_BAND_POINTS", "Calibration", "conformal_factor", "scores_of"]
@@ -103,7 +105,7 @@ class Calibration:
         factors, counts = {}, {}
         for m, by_level in scores.items():
             h = np.asarray(ho_m[m], float)
-            band = np.clip(np.searchsorted(edges, h, side="left") - 1, 0, max(edges.size - 2, 0))
+            band = height_band(h, edges, clip=True)
             factors[m] = {}
             for lv in levels:
                 r = np.asarray(by_level[lv] if isinstance(by_level, dict) else by_level, float)
@@ -137,8 +139,7 @@ class Calibration:
             return np.ones(h.size)
         whole = 1.0 if per["all"] is None else float(per["all"])
         bands = np.array([whole if f is None else float(f) for f in per["bands"]])
-        b = np.clip(np.searchsorted(self.edges_m, h, side="left") - 1, 0, bands.size - 1)
-        return bands[b]
+        return bands[np.minimum(height_band(h, self.edges_m, clip=True), bands.size - 1)]
 
     def apply(self, metric: str, level: float, ho_m, lo, hi):
         """The calibrated interval ``c +- factor w`` of a CV+ interval ``[lo, hi]``."""

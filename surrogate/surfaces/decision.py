@@ -176,7 +176,7 @@ class DecisionSet:
         self.rows = rows.reset_index(drop=True)
         self.forms = forms
         self.chosen = dict(chosen)
-        self.levels = np.asarray(ho_levels_m, float)
+        self.ho_levels_m = np.asarray(ho_levels_m, float)
         self.seed, self.cv_folds, self.radius_m = int(seed), int(cv_folds), float(radius_m)
         self.scores = [dict(r) for r in scores]
         self.models, self.conformal, self.coverage = {}, {}, {}
@@ -331,7 +331,7 @@ class DecisionSet:
         return {
             "candidates": list(CANDIDATES), "conformal_levels": list(CONFORMAL_LEVELS),
             "seed": self.seed, "cv_folds": self.cv_folds, "radius_m": self.radius_m,
-            "ho_levels_m": [float(h) for h in self.levels],
+            "ho_levels_m": [float(h) for h in self.ho_levels_m],
             "chosen": dict(self.chosen),
             "forms": {m: {k: forms(v) for k, v in f.items()} for m, f in self.forms.items()},
             "coverage": self.coverage,

@@ -30,6 +30,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from surrogate.checks import COVERAGE_MIN_POINTS as _MIN_TRIALS
+from surrogate.checks import COVERAGE_RANGE as _COVERAGE_RANGE
 from surrogate.errors import InputError
 from surrogate.surfaces.between import bracket
 from surrogate.surfaces.dataset import (
@@ -47,8 +49,6 @@ VALIDATION_COLUMNS = (
     "metric", "ho_low_m", "ho_high_m", "n", "rmse", "nrmse", "mae", "bias", "coverage95",
     "coverage95_lo", "coverage95_hi", "width95_mean", "in_range", "interval_kind",
 )
-_COVERAGE_RANGE = (0.90, 0.99)  # that of a right 95 % interval
-_MIN_TRIALS = 20
 
 
 def _data_columns(metric: str):

@@ -11,8 +11,9 @@ else the observation interval) is written beside the point (``{m}_lo``,
 prediction error is compared (the simulations that ran; the landing pitch's
 where the vehicle landed on its wheels): overall and between each pair of fitted
 heights. A 95 % interval that is right covers about 95 % of the outcomes;
-``in_range`` says whether the coverage lies in [0.90, 0.99] (None below
-:data:`MIN_POINTS` points, too few to tell).
+``in_range`` says whether the coverage lies in
+:data:`~surrogate.checks.COVERAGE_RANGE`, [0.90, 0.99] (None below
+:data:`~surrogate.checks.COVERAGE_MIN_POINTS` points, 20, too few to tell).
 """
 
 from __future__ import annotations
@@ -21,18 +22,14 @@ import math
 
 import numpy as np
 
+from surrogate.checks import COVERAGE_MIN_POINTS, COVERAGE_RANGE
 from surrogate.errors import InputError
 from surrogate.surfaces.interval_kind import resolve_interval_kind
 from surrogate.verify.intervals import wilson_interval
 from surrogate.verify.prediction import height_bands, metric_name
 
-__all__ = ["COVERAGE_RANGE", "MIN_POINTS", "conformal_intervals", "coverage_lines",
-           "coverage_stats", "interval_coverage", "predict_intervals", "verify_interval_kind"]
-
-#: The coverage of a right 95 % interval lies in this range (``in_range``).
-COVERAGE_RANGE = (0.90, 0.99)
-#: Fewest points for which ``in_range`` is given.
-MIN_POINTS = 20
+__all__ = ["conformal_intervals", "coverage_lines", "coverage_stats", "interval_coverage",
+           "predict_intervals", "verify_interval_kind"]
 
 
 def verify_interval_kind(fits, table) -> str:
@@ -97,8 +94,8 @@ def coverage_stats(y, lo, hi) -> dict:
     dict
         ``coverage`` (fraction of ``y`` inside the closed interval), its Wilson 95 %
         interval ``coverage_lo``, ``coverage_hi``, ``mean_width``, ``n`` and
-        ``in_range`` (coverage in :data:`COVERAGE_RANGE`; None below
-        :data:`MIN_POINTS` points).
+        ``in_range`` (coverage in :data:`~surrogate.checks.COVERAGE_RANGE`; None below
+        :data:`~surrogate.checks.COVERAGE_MIN_POINTS` points).
 
     Examples
     --------
@@ -116,7 +113,7 @@ def coverage_stats(y, lo, hi) -> dict:
     return {"coverage": cov, "coverage_lo": c_lo, "coverage_hi": c_hi,
             "mean_width": float((hi - lo).mean()) if n else math.nan, "n": n,
             "in_range": (bool(COVERAGE_RANGE[0] <= cov <= COVERAGE_RANGE[1])
-                         if n >= MIN_POINTS else None)}
+                         if n >= COVERAGE_MIN_POINTS else None)}
 
 
 def interval_coverage(df, intervals, compared, levels_m, wheel_radius_m, kind: str,
@@ -143,7 +140,7 @@ def interval_coverage(df, intervals, compared, levels_m, wheel_radius_m, kind: s
     Returns
     -------
     dict
-        ``kind``, ``level``, ``range`` (:data:`COVERAGE_RANGE`), ``metrics``
+        ``kind``, ``level``, ``range`` (:data:`~surrogate.checks.COVERAGE_RANGE`), ``metrics``
         (``{m: coverage_stats}``) and ``by_band`` (``{band: {m: coverage_stats}}``).
     """
     for m, (lo, hi) in intervals.items():

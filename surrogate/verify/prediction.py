@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from surrogate.checks import height_band
 from surrogate.export import lookup
 from surrogate.verify.frames import LANDING
 from surrogate.verify.intervals import bootstrap_mean_interval
@@ -61,12 +62,13 @@ def _relative_error(actual, predicted) -> float:
 
 def height_bands(ho_m, levels_m, wheel_radius_m) -> dict:
     """The points between each pair of fitted heights: ``{name: mask}``, the name in % of
-    the wheel radius (the lowest band closed, the others open below)."""
-    h = np.asarray(ho_m, float)
+    the wheel radius (:func:`~surrogate.checks.height_band`'s bands: the lowest closed,
+    the others open below)."""
+    band = height_band(ho_m, levels_m)
     out = {}
     for i, (a, b) in enumerate(zip(levels_m[:-1], levels_m[1:], strict=True)):
         name = f"{100 * a / wheel_radius_m:.0f}-{100 * b / wheel_radius_m:.0f} % wr"
-        out[name] = (h <= b) & ((h >= a) if i == 0 else (h > a))
+        out[name] = band == i
     return out
 
 

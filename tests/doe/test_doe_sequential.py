@@ -129,3 +129,16 @@ def test_residuals_max_or_sum_and_bands():
 def test_level_batch_without_torque_holds_the_speed():
     pts = level_batch(0.05, 16, SearchBox(torque=False), seed=0)
     assert len(pts) == 16 and all(p["tau_nm"] is None for p in pts)
+
+
+def test_a_point_at_an_interior_fitted_height_is_in_the_band_below_as_in_verify():
+    from surrogate.verify.prediction import height_bands
+
+    # at each fitted height, at both ends and outside the fitted range
+    ho = np.r_[LEVELS, 0.5 * (LEVELS[:-1] + LEVELS[1:]), 0.01, 0.08]
+    scores = band_scores(ho, np.arange(ho.size, dtype=float), LEVELS)
+    masks = list(height_bands(ho, LEVELS, 0.0745).values())
+    assert [b["n"] for b in scores] == [int(m.sum()) for m in masks] == [3, 2, 2, 2]
+    # the interior height 0.03725 scores in the band below it (0.018625-0.03725)
+    assert scores[0]["score"] == pytest.approx(np.mean([0, 1, 5]))
+    assert scores[1]["score"] == pytest.approx(np.mean([2, 6]))

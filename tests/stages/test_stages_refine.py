@@ -59,8 +59,23 @@ def test_rounds_calibrate_the_intervals_on_the_closed_loops_before_them(refined)
 
     assert n_calibrated(run / "refine" / "round_1" / "fits.json") == ok[0]
     assert n_calibrated(run / "refine" / "round_2" / "fits.json") == ok[0] + ok[1]
-    assert n_calibrated(run / "refine" / "fits.calibrated.json") == sum(ok)
     assert n_calibrated(run / "verify" / "fits.calibrated.json") == ok[0]
+
+
+def test_the_refined_fits_are_calibrated_on_the_last_closed_loop_only(refined):
+    # the last round's closed loop, scored by the last fits: the calibration set
+    # exchangeable with a later check of the refined table
+    from surrogate.surfaces.fitset import FitSet
+    from surrogate.verify.calibration import calibrate_fits
+
+    _, run = refined
+    last = run / "refine" / "round_2"
+    written = json.loads((run / "refine" / "fits.calibrated.json").read_text())
+    fits = FitSet.from_json(last / "fits.json")
+    expected = calibrate_fits(fits, [pd.read_csv(last / "verify.csv")]).to_dict()
+    assert written["decision"]["calibration"] == json.loads(json.dumps(expected))
+    ok = int((pd.read_csv(last / "verify.csv")["status"] == "ok").sum())
+    assert written["decision"]["calibration"]["n"]["delta_ec_j"]["all"] == ok
 
 
 def test_the_report_shows_the_rounds(refined):
