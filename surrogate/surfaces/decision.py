@@ -165,6 +165,7 @@ class DecisionSet:
     chosen : dict
         Base metric -> candidate name.
     ho_levels_m : sequence of float
+        The fitted heights (m), kept as the attribute ``ho_levels_m``.
     seed, cv_folds : int
     radius_m : float, default=WHEEL_RADIUS_M
     scores : list of dict, optional

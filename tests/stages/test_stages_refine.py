@@ -73,7 +73,16 @@ def test_the_refined_fits_are_calibrated_on_the_last_closed_loop_only(refined):
     written = json.loads((run / "refine" / "fits.calibrated.json").read_text())
     fits = FitSet.from_json(last / "fits.json")
     expected = calibrate_fits(fits, [pd.read_csv(last / "verify.csv")]).to_dict()
-    assert written["decision"]["calibration"] == json.loads(json.dumps(expected))
+    got = written["decision"]["calibration"]
+    assert got["n"] == expected["n"] and got["edges_m"] == pytest.approx(expected["edges_m"])
+    # verify.csv holds 10 significant digits: the factors agree to about that
+    def flat(factors):
+        return [(m, lv, k, v) for m, per in sorted(factors.items())
+                for lv, f in sorted(per.items()) for k, v in enumerate([f["all"], *f["bands"]])]
+
+    for (m, lv, k, a), (*_, b) in zip(flat(got["factors"]), flat(expected["factors"]),
+                                      strict=True):
+        assert (a is None and b is None) or a == pytest.approx(b, rel=1e-6), (m, lv, k, a, b)
     ok = int((pd.read_csv(last / "verify.csv")["status"] == "ok").sum())
     assert written["decision"]["calibration"]["n"]["delta_ec_j"]["all"] == ok
 

@@ -68,6 +68,7 @@ def test_table_and_kinds(fits):
     assert fits.interval_kinds == ("observation", "confidence", "conformal")
     lv = fits.decision.level_table()
     assert sorted(lv["ho_m"].unique()) == pytest.approx(fits.ho_levels_m)
+    assert fits.decision.ho_levels_m.tolist() == pytest.approx(fits.ho_levels_m)
 
 
 def test_conformal_intervals_cover_fresh_draws(fits):
