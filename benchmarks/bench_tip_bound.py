@@ -234,7 +234,7 @@ def _pct(d: dict) -> str:
     return f"{100 * d['fraction']:5.1f} % [{100 * d['lo']:.1f}, {100 * d['hi']:.1f}]"
 
 
-def _rates_line(label, n, tab, base, best) -> str:
+def _rates_line(label, n, tab, base, best, name="best grid") -> str:
     from surrogate.verify.frames import fraction
 
     fb, ft, fg = fraction(base), fraction(tab), fraction(best)
@@ -243,7 +243,7 @@ def _rates_line(label, n, tab, base, best) -> str:
         return f"{x['fraction'] / fb['fraction']:.2f}x" if fb["fraction"] else "  -  "
 
     return (f"{label:14s} n {n:3d}  table {_pct(ft)} ({ratio(ft)})  baseline {_pct(fb)}  "
-            f"best grid {_pct(fg)} ({ratio(fg)})")
+            f"{name} {_pct(fg)} ({ratio(fg)})")
 
 
 def _settings(run_dir: Path, n_cav: int, n_tau: int, table) -> list:
@@ -404,13 +404,18 @@ def _uniform(run_dir, df, vc, ho, cav_max, settings, n_jobs, r) -> None:
     for i, (c, t) in enumerate(settings):
         part = rows[i * len(vc):(i + 1) * len(vc)]
         tip = np.array([q["tipped_over"] or q["status"] != "ok" for q in part])
-        pol = "hold-speed" if t is None else f"tau {t:+.3f} N m"
-        print(_rates_line(f"c_AV {c:.2f}", len(tip), tab, base, tip) + f"  <- {pol} "
-              "everywhere (as 'best grid')")
+        pol = "hold" if t is None else f"{t:+.3f} N m"
+        name = f"c_AV {c:.2f} {pol}"
+        print(_rates_line("everywhere", len(tip), tab, base, tip, name))
+        mixed = tab.copy()
         for j, (lo, hi) in enumerate(HO_BANDS_PCT[1:], start=1):
             m = in_band(hpct, lo, hi, j == len(HO_BANDS_PCT) - 1)
             print(_rates_line(f"  hO {band_label(lo, hi, '%r')}", int(m.sum()), tab[m],
-                              base[m], tip[m]))
+                              base[m], tip[m], name))
+            if tip[m].sum() < tab[m].sum():
+                mixed[m] = tip[m]
+        print(_rates_line("table, this in", len(tip), tab, base, mixed, "the hO bands where "
+                          "it tips less"))
 
 
 def main(argv=None) -> None:
