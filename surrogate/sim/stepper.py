@@ -16,6 +16,8 @@ Gravity is pybullet's. The recorded trajectory is a plain array
 from __future__ import annotations
 
 import math
+import os
+import threading
 from itertools import chain
 
 import numpy as np
@@ -147,12 +149,17 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
 
     A trial whose state becomes non-finite or whose wheel sinks through the
     terrain ends early with ``status='diverged'``.
+
+    Without ``client`` the trial runs on this thread's own DIRECT client, connected
+    on first use and reset by every trial (``resetSimulation``): the trajectory is
+    bitwise the one of a fresh client. With ``keep_client`` it gets a new client that
+    stays connected.
     """
     controller = (OpenLoopController(trial, cfg.drive, cfg.vehicle.wheel_radius_m)
                   if controller is None else controller)
     own = client is None
     if own:
-        client = p.connect(p.DIRECT)
+        client = p.connect(p.DIRECT) if keep_client else _thread_client()
     try:
         scene = _Scene(trial, cfg, client, controller, start_unloaded)
         rec, status, message, decision, unconverged = _step_loop(scene, trial, cfg, client,
@@ -164,9 +171,33 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
                           events={"t1_s": events.t1, "t2_contact_s": events.t2_contact,
                                   "t2_s": events.t2, "landing_s": events.landing,
                                   "unconverged_steps": unconverged, **(decision or {})})
-    finally:
-        if own and not keep_client:
+    except BaseException:
+        if own and not keep_client:  # a run cut short leaves no half-built scene behind
+            _drop_thread_client()
+        raise
+
+
+_CLIENTS = threading.local()
+
+
+def _thread_client() -> int:
+    """This thread's DIRECT client, connected on first use and reused by every trial
+    that brings none (each trial starts with ``resetSimulation``; a connection costs
+    5-10 ms, a tenth of a short trial). Per thread and per process, never shared."""
+    pid, client = getattr(_CLIENTS, "pid", None), getattr(_CLIENTS, "client", None)
+    if pid != os.getpid() or client is None or not p.isConnected(physicsClientId=client):
+        _CLIENTS.pid, _CLIENTS.client = os.getpid(), p.connect(p.DIRECT)
+    return _CLIENTS.client
+
+
+def _drop_thread_client() -> None:
+    client = getattr(_CLIENTS, "client", None)
+    if client is not None and getattr(_CLIENTS, "pid", None) == os.getpid():
+        try:
             p.disconnect(physicsClientId=client)
+        except p.error:
+            pass
+    _CLIENTS.client = None
 
 
 def _constants(scene: _Scene, cfg: SimConfig, controller) -> np.ndarray:
