@@ -53,7 +53,7 @@ def bare_step_us(cfg: SimConfig, steps: int) -> float:
         p.setPhysicsEngineParameter(fixedTimeStep=cfg.solver.time_step_s, numSubSteps=0,
                                     physicsClientId=client)
         p.setGravity(0, 0, -9.81, physicsClientId=client)
-        build_vehicle(client, cfg, geom)
+        build_vehicle(client, cfg, geom, visuals=False)
         t0 = time.perf_counter()
         for _ in range(steps):
             p.stepSimulation(physicsClientId=client)
@@ -168,29 +168,46 @@ def campaign_s(cfg: SimConfig) -> float:
 
 
 def compare_paths(cfg: SimConfig, repeats: int, campaign: bool) -> None:
-    """Both step loops, side by side: per-step cost and its ratio to a bare step."""
-    rows = {}
-    for name, on in (("compiled", True), ("python", False)):
+    """Both step loops and a bare step, side by side: per-step cost and its ratio to a
+    bare step. Each of ``repeats`` rounds measures every figure once, one after the
+    other (a bare run of the trial's step count first), so that a slower spell of the
+    machine weighs on a round's figures alike; the medians are over the rounds, the
+    ratios those of each round."""
+    for on in (True, False):
         fastloop.COMPILED = on
         simulate(0.5 * WR, 9.0, 1.6, config=cfg)  # compile, warm up
-        wall, step_us, res = trial_step_us(cfg, repeats)
-        loop_us, loop_n = loop_step_us(cfg, repeats)
-        rows[name] = (wall, step_us, loop_us, campaign_s(cfg) if campaign else None)
     fastloop.COMPILED = True
-    n = res.row["n_steps"]
-    bare = statistics.median(bare_step_us(cfg, n) for _ in range(repeats))
-    bare_loop = statistics.median(bare_step_us(cfg, loop_n) for _ in range(repeats))
-    print(f"bare stepSimulation on the same multibody: {bare:.1f} us ({n} steps), "
-          f"{bare_loop:.1f} us ({loop_n} steps)")
+    n = simulate(0.5 * WR, 9.0, 1.6, config=cfg).row["n_steps"]
+    rounds = []
+    for _ in range(repeats):
+        row = {"bare": bare_step_us(cfg, n)}
+        for name, on in (("compiled", True), ("python", False)):
+            fastloop.COMPILED = on
+            wall, step_us, _ = trial_step_us(cfg, 1)
+            row[name] = (wall, step_us, loop_step_us(cfg, 1)[0])
+        fastloop.COMPILED = True
+        row["inside"] = in_compiled_call_us(cfg, 1)
+        rounds.append(row)
+    med = statistics.median
+    bare = med(r["bare"] for r in rounds)
+    print(f"bare stepSimulation on the same multibody ({n} steps): {bare:.1f} us per step "
+          f"(median of {repeats} rounds, {min(r['bare'] for r in rounds):.1f}-"
+          f"{max(r['bare'] for r in rounds):.1f})")
     print(f"{'path':10s} {'trial s':>8s} {'us/step':>8s} {'ratio':>6s} {'loop us':>8s} "
           f"{'ratio':>6s} {'25 trials s':>12s}")
-    for name, (wall, step_us, loop_us, camp) in rows.items():
-        print(f"{name:10s} {wall:8.3f} {step_us:8.1f} {step_us / bare:6.2f} {loop_us:8.1f} "
-              f"{loop_us / bare_loop:6.2f} {'' if camp is None else f'{camp:12.2f}'}")
-    inside = in_compiled_call_us(cfg, repeats)
-    print(f"inside the compiled loop's calls: {inside:.1f} us per step, ratio "
-          f"{inside / bare_loop:.2f} (the rest of the loop's time is the trial's set-up: "
-          "connect, build, reset)")
+    for name, on in (("compiled", True), ("python", False)):
+        fastloop.COMPILED = on
+        camp = campaign_s(cfg) if campaign else None
+        wall, step_us, loop_us = (med(r[name][i] for r in rounds) for i in range(3))
+        trial_ratio = med(r[name][1] / r["bare"] for r in rounds)
+        loop_ratio = med(r[name][2] / r["bare"] for r in rounds)
+        print(f"{name:10s} {wall:8.3f} {step_us:8.1f} {trial_ratio:6.2f} {loop_us:8.1f} "
+              f"{loop_ratio:6.2f} {'' if camp is None else f'{camp:12.2f}'}")
+    fastloop.COMPILED = True
+    inside = med(r["inside"] for r in rounds)
+    ratio = med(r["inside"] / r["bare"] for r in rounds)
+    print(f"inside the compiled loop's calls: {inside:.1f} us per step, ratio {ratio:.2f} "
+          "(the rest of the loop's time is the trial's set-up: build, reset)")
 
 
 def print_split(cfg: SimConfig) -> None:

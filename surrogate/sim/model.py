@@ -83,12 +83,8 @@ class VehicleGeometry:
 _Q_Y_TO_Z = p.getQuaternionFromEuler([math.pi / 2, 0, 0])  # cylinder axis along y
 
 
-def build_vehicle(client: int, cfg: SimConfig, geom: VehicleGeometry) -> int:
-    """Create the vehicle multibody in ``client`` and return its body id."""
-    v = cfg.vehicle
-    r = v.wheel_radius_m
-    y = 0.5 * v.track_m
-    vis = []
+def _visual_shapes(client: int, v, r: float) -> tuple[int, int, int]:
+    """The chassis', wheels' and hubs' visual shapes."""
     chassis_vis = p.createVisualShape(
         p.GEOM_BOX,
         halfExtents=[v.chassis_length_m / 2, v.chassis_width_m / 2, v.chassis_height_m / 2],
@@ -102,6 +98,17 @@ def build_vehicle(client: int, cfg: SimConfig, geom: VehicleGeometry) -> int:
         p.GEOM_BOX, halfExtents=[0.01, 0.01, 0.01], rgbaColor=[0.8, 0.3, 0.1, 1.0],
         physicsClientId=client,
     )
+    return chassis_vis, wheel_vis, hub_vis
+
+
+def build_vehicle(client: int, cfg: SimConfig, geom: VehicleGeometry,
+                  visuals: bool = True) -> int:
+    """Create the vehicle multibody in ``client`` and return its body id (without
+    ``visuals``: no visual shapes, nothing to render, the same dynamics)."""
+    v = cfg.vehicle
+    r = v.wheel_radius_m
+    y = 0.5 * v.track_m
+    chassis_vis, wheel_vis, hub_vis = _visual_shapes(client, v, r) if visuals else (-1, -1, -1)
     masses, parents, types, axes, pos, vis = [], [], [], [], [], []
 
     def link(mass, parent, jtype, axis, position, visual=-1):

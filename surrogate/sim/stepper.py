@@ -37,7 +37,6 @@ from surrogate.sim.model import (
     N_JOINTS,
     READ_JOINTS,
     VehicleGeometry,
-    build_terrain,
     build_vehicle,
 )
 from surrogate.sim.stepforces import (
@@ -87,7 +86,7 @@ class _Scene:
         p.setPhysicsEngineParameter(fixedTimeStep=policy.base * policy.tick_s, numSubSteps=0,
                                     physicsClientId=client)
         p.setGravity(0, 0, -GRAVITY_M_S2, physicsClientId=client)
-        self.body = build_vehicle(client, cfg, geom)
+        self.body = build_vehicle(client, cfg, geom, visuals=False)
         self.drive = Drivetrain(cfg)
         self.clip = self.drive.motor.clip
         r = v.wheel_radius_m
@@ -95,7 +94,8 @@ class _Scene:
         run_in_m = max(vc * cfg.obstacle.run_in_s, controller.detection_distance_m + 0.05)
         self.x0 = x0 = geom.front_attach_x_m + r + run_in_m
         self.x1 = x1 = x0 + cfg.obstacle.depth_m
-        build_terrain(client, h, x0, cfg.obstacle.depth_m)
+        # no terrain bodies: contact is analytic, and the renderer builds its own
+        # (surrogate.sim.plots) from the trajectory
         self.susp = susp = Suspension(v, controller.initial_cav_ns_mm)
         self.events = CrossingEvents(sol, x0)
         for name, (q0, qd0) in _initial_state(cfg, geom, susp, vc, start_unloaded).items():
