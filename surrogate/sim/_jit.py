@@ -10,6 +10,13 @@ module of :mod:`surrogate.sim` and the numba version, so any change to the
 simulator's source compiles everything afresh. The directory is the package's
 ``__pycache__`` if it is writable, else ``$XDG_CACHE_HOME/surrogate`` (or
 ``~/.cache/surrogate``); with neither, functions compile once per process.
+
+LLVM optimises at level 1 (``numba.config.OPT``; numba's default is 3), unless
+``NUMBA_OPT`` is set: without fast-math the levels compute the same IEEE
+operations, so the trajectories are bitwise those of level 3 (the reference runs of
+``tests/sim/test_sim_bitwise.py``), the step is as fast (14.5 against 15.0 µs per
+step of the paper trial) and the first run on a machine compiles in 13 s instead of
+17 s (level 2: 14 s; level 0 runs the step at 28 µs).
 """
 
 from __future__ import annotations
@@ -49,6 +56,8 @@ def _cache_dir() -> str | None:
 
 
 _CACHE_DIR = _cache_dir()
+if "NUMBA_OPT" not in os.environ:
+    numba.config.OPT = type(numba.config.OPT)(1)  # read by every later compilation
 
 
 def compiled(fn):
