@@ -45,12 +45,14 @@ CONTROL_MODE_TORQUE = 1
 _TABLE = "sPhysicsClients1"
 _MAX_CLIENTS = 1024
 _ANCHOR = "b3CanSubmitCommand"
+_STT_OBJECT, _STT_FUNC = 1, 2
 #: what :func:`surrogate.sim._b3calls.bullet_api` found: "addrs" and "table"
 _state: dict = {}
 
 
-def _elf_symbols(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, int]]:
-    """(value, size) of each of ``names`` found in the .symtab of the ELF64 file ``path``."""
+def _elf_symbols(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, int, int]]:
+    """(value, size, type) of each of ``names`` defined in the .symtab of the ELF64 file
+    ``path``."""
     with open(path, "rb") as fh:
         head = fh.read(64)
         if head[:4] != b"\x7fELF" or head[4] != 2 or head[5] != 1:
@@ -75,8 +77,11 @@ def _elf_symbols(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, int]
     for name in names:
         at = strings.find(b"\0" + name.encode() + b"\0")
         hits = np.flatnonzero(syms["name"] == at + 1) if at >= 0 else ()
-        if len(hits) == 1:
-            out[name] = (int(syms["value"][hits[0]]), int(syms["size"][hits[0]]))
+        # defined in this file only (section index not SHN_UNDEF): a symbol that lives in
+        # another shared library has no address of its own here
+        if len(hits) == 1 and syms["shndx"][hits[0]] != 0:
+            k = hits[0]
+            out[name] = (int(syms["value"][k]), int(syms["size"][k]), int(syms["info"][k]) & 0xF)
     return out
 
 
@@ -93,8 +98,10 @@ def locate():
     syms = _elf_symbols(p.__file__, (_TABLE, _ANCHOR))
     if _TABLE not in syms or _ANCHOR not in syms:
         return f"the pybullet module's symbol table has no {_TABLE}"
-    if syms[_TABLE][1] != 8 * _MAX_CLIENTS:
-        return f"{_TABLE} has {syms[_TABLE][1]} bytes, not {8 * _MAX_CLIENTS}"
+    if syms[_TABLE][1] != 8 * _MAX_CLIENTS or syms[_TABLE][2] != _STT_OBJECT:
+        return f"{_TABLE} is not an array of {_MAX_CLIENTS} handles"
+    if syms[_ANCHOR][2] != _STT_FUNC:
+        return f"{_ANCHOR} is not a function of the module"
     bias = int(addrs[FUNCTIONS.index(_ANCHOR)]) - syms[_ANCHOR][0]
     return addrs, bias + syms[_TABLE][0]
 

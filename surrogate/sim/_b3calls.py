@@ -115,7 +115,7 @@ def _check(addrs) -> str:
     client = p.connect(p.DIRECT)
     try:
         body = p.createMultiBody(
-            1.0, -1, -1, [0, 0, 1], linkMasses=[0.5], linkCollisionShapeIndices=[-1],
+            0.0, -1, -1, [0, 0, 1], linkMasses=[0.5], linkCollisionShapeIndices=[-1],
             linkVisualShapeIndices=[-1], linkPositions=[[0.1, 0, 0]],
             linkOrientations=[[0, 0, 0, 1]], linkInertialFramePositions=[[0, 0, 0]],
             linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
@@ -125,26 +125,47 @@ def _check(addrs) -> str:
         h = _b3.client_handle(client)
         if h == 0:
             return f"{_b3._TABLE}[{client}] is empty"
+        other = p.connect(p.DIRECT)  # the table's slots follow connect and disconnect
+        try:
+            h_other = _b3.client_handle(other)
+        finally:
+            p.disconnect(physicsClientId=other)
+        if h_other in (0, h) or _b3.client_handle(other) != 0:
+            return f"{_b3._TABLE} does not follow the clients connected"
         got = np.zeros(9)
         if probe(addrs, h, body, got) != 1:
             return "the handle's client does not answer"
         want = p.getJointStates(body, [0], physicsClientId=client)[0]
         if got[0] != want[0] or got[1] != want[1]:
             return f"the C API read {got[:2]} where getJointStates read {want[:2]}"
-        return ""
+        return _check_mass_matrix(addrs, h, body, client)
     finally:
         p.disconnect(physicsClientId=client)
+
+
+def _check_mass_matrix(addrs, h, body, client) -> str:
+    """'' if the C API's mass matrix is pybullet's, else what differs."""
+    q, dof, out = np.array([0.25]), np.zeros(1, dtype=np.int32), np.zeros(1)
+    if not mass_matrix(addrs, h, body, q, dof, out):
+        return "the C API's mass matrix command did not complete"
+    want = p.calculateMassMatrix(body, [0.25], physicsClientId=client)
+    if out[0] != want[0][0]:
+        return f"the C API's mass matrix {out[0]} is not calculateMassMatrix's {want[0][0]}"
+    return ""
 
 
 def bullet_api():
     """The addresses of :data:`~surrogate.sim._b3.FUNCTIONS` (int64 array), or None."""
     state = _b3._state
     if "addrs" not in state:
-        found = _b3.locate()
-        reason = found if isinstance(found, str) else ""
-        if not reason:
-            state["table"] = found[1]
-            reason = _check(found[0])
+        try:
+            found = _b3.locate()
+            reason = found if isinstance(found, str) else ""
+            if not reason:
+                state["table"] = found[1]
+                reason = _check(found[0])
+        except Exception as exc:  # any failure of the check leaves the Python loop
+            reason = f"the C API check failed ({type(exc).__name__}: {exc})"
         state["addrs"] = None if reason else found[0]
         if reason:
             state.pop("table", None)

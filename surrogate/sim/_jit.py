@@ -11,23 +11,25 @@ simulator's source compiles everything afresh. The directory is the package's
 ``__pycache__`` if it is writable, else ``$XDG_CACHE_HOME/surrogate`` (or
 ``~/.cache/surrogate``); with neither, functions compile once per process.
 
-LLVM optimises at level 1 (``numba.config.OPT``; numba's default is 3), unless
-``NUMBA_OPT`` is set: without fast-math the levels compute the same IEEE
-operations, so the trajectories are bitwise those of level 3 (the reference runs of
-``tests/sim/test_sim_bitwise.py``), the step is as fast (14.5 against 15.0 µs per
+LLVM optimises the simulator's functions at level 1 (:func:`opt_level`, around
+each trial; numba's default is 3), unless ``NUMBA_OPT`` is set: without fast-math
+the levels compute the same IEEE operations, so the trajectories are bitwise
+those of level 3 (the reference runs of ``tests/sim/test_sim_bitwise.py``), the
+step is as fast (14.5 against 15.0 µs per
 step of the paper trial) and the first run on a machine compiles in 13 s instead of
 17 s (level 2: 14 s; level 0 runs the step at 28 µs).
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 from pathlib import Path
 
 import numba
 
-__all__ = ["compiled"]
+__all__ = ["compiled", "opt_level"]
 
 _SOURCE = Path(__file__).resolve().parent
 
@@ -56,8 +58,25 @@ def _cache_dir() -> str | None:
 
 
 _CACHE_DIR = _cache_dir()
-if "NUMBA_OPT" not in os.environ:
-    numba.config.OPT = type(numba.config.OPT)(1)  # read by every later compilation
+
+
+@contextlib.contextmanager
+def opt_level():
+    """Compile what is compiled inside at LLVM level 1 (see the module), unless
+    ``NUMBA_OPT`` is set; numba's level is restored on leaving, so that other code's
+    functions compile at their own."""
+    if "NUMBA_OPT" in os.environ:
+        yield
+        return
+    from numba.core.registry import cpu_target
+
+    _ = cpu_target.target_context  # numba's code generator starts at its own level
+    before = numba.config.OPT
+    numba.config.OPT = type(before)(1)
+    try:
+        yield
+    finally:
+        numba.config.OPT = before
 
 
 def compiled(fn):

@@ -1,4 +1,4 @@
-"""The stepper: one crossing trial in a private pybullet DIRECT client.
+"""The stepper: one crossing trial in a pybullet DIRECT client.
 
 Each step reads the left-side joint states in one call
 (:mod:`~surrogate.sim.kinematics`), computes the step size, the contact forces
@@ -16,8 +16,6 @@ Gravity is pybullet's. The recorded trajectory is a plain array
 from __future__ import annotations
 
 import math
-import os
-import threading
 from itertools import chain
 
 import numpy as np
@@ -25,6 +23,8 @@ import numpy as np
 from surrogate._pybullet import pybullet as p
 from surrogate.control.flight import FlightLaw
 from surrogate.control.vehicle import OpenLoopController, VehicleController
+from surrogate.sim import clients
+from surrogate.sim._jit import opt_level
 from surrogate.sim.config import GRAVITY_M_S2, SimConfig
 from surrogate.sim.contact import ContactLaw
 from surrogate.sim.drivetrain import Drivetrain
@@ -74,7 +74,7 @@ def _initial_state(cfg: SimConfig, geom, susp: Suspension, vc: float, start_unlo
 
 
 class _Scene:
-    """The vehicle and terrain of one trial, and the constants its step loop reads."""
+    """The vehicle of one trial, and the constants its step loop reads."""
 
     def __init__(self, trial: Trial, cfg: SimConfig, client: int, controller,
                  start_unloaded: bool):
@@ -150,54 +150,35 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
     A trial whose state becomes non-finite or whose wheel sinks through the
     terrain ends early with ``status='diverged'``.
 
-    Without ``client`` the trial runs on this thread's own DIRECT client, connected
-    on first use and reset by every trial (``resetSimulation``): the trajectory is
-    bitwise the one of a fresh client. With ``keep_client`` it gets a new client that
-    stays connected.
+    Without ``client`` the trial runs on this thread's own DIRECT client
+    (:mod:`~surrogate.sim.clients`: connected on first use, never id 0, reset by every
+    trial, so the trajectory is bitwise the one of a fresh client). With
+    ``keep_client`` it gets a new client that stays connected.
     """
     controller = (OpenLoopController(trial, cfg.drive, cfg.vehicle.wheel_radius_m)
                   if controller is None else controller)
-    own = client is None
+    own, token = client is None, None
     if own:
-        client = p.connect(p.DIRECT) if keep_client else _thread_client()
+        if keep_client:
+            client = p.connect(p.DIRECT)
+        else:
+            client, token = clients.acquire()
+    failed = True
     try:
-        scene = _Scene(trial, cfg, client, controller, start_unloaded)
-        rec, status, message, decision, unconverged = _step_loop(scene, trial, cfg, client,
-                                                                 controller)
-        events = scene.events
-        data = rec
-        return Trajectory(data=data, trial=trial, config=cfg, x0_m=scene.x0, x1_m=scene.x1,
-                          geometry=scene.geom, status=status, message=message,
-                          events={"t1_s": events.t1, "t2_contact_s": events.t2_contact,
-                                  "t2_s": events.t2, "landing_s": events.landing,
-                                  "unconverged_steps": unconverged, **(decision or {})})
-    except BaseException:
-        if own and not keep_client:  # a run cut short leaves no half-built scene behind
-            _drop_thread_client()
-        raise
-
-
-_CLIENTS = threading.local()
-
-
-def _thread_client() -> int:
-    """This thread's DIRECT client, connected on first use and reused by every trial
-    that brings none (each trial starts with ``resetSimulation``; a connection costs
-    5-10 ms, a tenth of a short trial). Per thread and per process, never shared."""
-    pid, client = getattr(_CLIENTS, "pid", None), getattr(_CLIENTS, "client", None)
-    if pid != os.getpid() or client is None or not p.isConnected(physicsClientId=client):
-        _CLIENTS.pid, _CLIENTS.client = os.getpid(), p.connect(p.DIRECT)
-    return _CLIENTS.client
-
-
-def _drop_thread_client() -> None:
-    client = getattr(_CLIENTS, "client", None)
-    if client is not None and getattr(_CLIENTS, "pid", None) == os.getpid():
-        try:
-            p.disconnect(physicsClientId=client)
-        except p.error:
-            pass
-    _CLIENTS.client = None
+        with opt_level():  # the step's functions compile, when they do, at level 1
+            scene = _Scene(trial, cfg, client, controller, start_unloaded)
+            rec, status, message, decision, unconverged = _step_loop(scene, trial, cfg,
+                                                                     client, controller)
+        failed = False
+    finally:
+        if own and not keep_client:
+            clients.release(client, token, failed)
+    events = scene.events
+    return Trajectory(data=rec, trial=trial, config=cfg, x0_m=scene.x0, x1_m=scene.x1,
+                      geometry=scene.geom, status=status, message=message,
+                      events={"t1_s": events.t1, "t2_contact_s": events.t2_contact,
+                              "t2_s": events.t2, "landing_s": events.landing,
+                              "unconverged_steps": unconverged, **(decision or {})})
 
 
 def _constants(scene: _Scene, cfg: SimConfig, controller) -> np.ndarray:
