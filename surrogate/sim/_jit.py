@@ -64,13 +64,11 @@ _CACHE_DIR = _cache_dir()
 def opt_level():
     """Compile what is compiled inside at LLVM level 1 (see the module), unless
     ``NUMBA_OPT`` is set; numba's level is restored on leaving, so that other code's
-    functions compile at their own."""
+    functions compile at their own (only the machine-code level of numba's code
+    generator is fixed by the first compilation of a process, ours or another's)."""
     if "NUMBA_OPT" in os.environ:
         yield
         return
-    from numba.core.registry import cpu_target
-
-    _ = cpu_target.target_context  # numba's code generator starts at its own level
     before = numba.config.OPT
     numba.config.OPT = type(before)(1)
     try:

@@ -59,6 +59,7 @@ import math
 
 import numpy as np
 
+from surrogate.sim._jit import opt_level
 from surrogate.sim.columns import DATASET_COLUMNS
 from surrogate.sim.flightmetrics import flight_active_s, flight_metrics
 from surrogate.sim.grip import SLIP_MIN_SPEED_M_S, grip_columns, slip_ratio, slip_samples
@@ -182,6 +183,11 @@ def _landing(traj, t, i2):
 
 def compute_metrics(traj) -> dict:
     """Return one dataset row (keys of ``DATASET_COLUMNS``) for a trajectory."""
+    with opt_level():  # its compiled loops compile, when they do, at the step's level
+        return _metrics(traj)
+
+
+def _metrics(traj) -> dict:
     tr, cfg = traj.trial, traj.config
     row = dict.fromkeys(DATASET_COLUMNS, NAN)
     row.update(
