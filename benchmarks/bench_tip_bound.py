@@ -3,7 +3,7 @@
 Run: python benchmarks/bench_tip_bound.py [RUN_DIR] [--jobs 2] [--cav-levels 5]
 [--tau-levels 5] [--points N] [--uniform CAV:TAU ...] [--no-grid]
 
-RUN_DIR (default ``/work/main/runs/paper``) is a pipeline run with a flight law: its
+RUN_DIR (default ``runs/paper`` of the repository) is a pipeline run with a flight law: its
 ``verify/verify.csv`` and ``verify.summary.json``, ``optimise/table.csv`` (whose
 meta carries the law), ``flight/simulator.toml`` (the vehicle the closed-loop check
 simulates) and ``fit/fits.json`` (the design box). Nothing is written.
@@ -422,7 +422,8 @@ def main(argv=None) -> None:
     import pandas as pd
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("run_dir", nargs="?", default="/work/main/runs/paper")
+    p.add_argument("run_dir", nargs="?",
+                   default=str(Path(__file__).resolve().parents[1] / "runs" / "paper"))
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--cav-levels", type=int, default=5)
     p.add_argument("--tau-levels", type=int, default=5)

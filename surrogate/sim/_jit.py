@@ -16,8 +16,8 @@ each trial; numba's default is 3), unless ``NUMBA_OPT`` is set: without fast-mat
 the levels compute the same IEEE operations, so the trajectories are bitwise
 those of level 3 (the reference runs of ``tests/sim/test_sim_bitwise.py``), the
 step is as fast (14.5 against 15.0 µs per
-step of the paper trial) and the first run on a machine compiles in 13 s instead of
-17 s (level 2: 14 s; level 0 runs the step at 28 µs).
+step of the paper trial) and the first run on a machine compiles in 13–14 s
+instead of 17 s (level 2: 14 s; level 0 runs the step at 28 µs).
 """
 
 from __future__ import annotations
