@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from surrogate._pybullet import pybullet as p
+from surrogate.control.motor import MotorLine
 from surrogate.control.speed import SpeedController
 from surrogate.sim import _b3
 from surrogate.sim._b3calls import (
@@ -132,10 +133,31 @@ def run_steps(fp, h, body, cst, sp, joints, dofs, buf, S, k, loop, ev, minv2, in
               obstacle_contact, row):
     """Steps until Python is needed (see the module); the last state read in ``s``.
 
-    ``cst``: max ticks, ticks between mass matrices, base ticks, the next flight
-    instant, the flight law active, the torque control mode. Returns ``(stage, n_tick,
-    ticks, last_mass, obstacle_contact, row, code, new_ticks, climbing, still)``; ``s``
-    holds the 14 state values, then the axle torques.
+    Parameters
+    ----------
+    fp, h, body : int64 array, int, int
+        The C functions' addresses (:func:`~surrogate.sim._b3calls.bullet_api`), the
+        client's C handle, the vehicle's body id.
+    cst : int64 array
+        Max ticks, ticks between mass matrices, base ticks, the next flight instant,
+        whether the flight law is active, the torque control mode.
+    sp : float array
+        The speed loop's and the motor lines' parameters (the module's slots); its
+        integral is updated in place.
+    joints, dofs, buf, S : arrays
+        The joints read, every joint's velocity index, scratch buffers, the reduced map.
+    k, loop, ev, minv2, ints, floats, dists, feats, J, v0, f, forces : arrays
+        The kernel's arguments (:func:`~surrogate.sim.stepforces.step_kernel`).
+    rec, s : float arrays
+        The record (rows from ``row`` on are written) and the last state.
+    n_tick, ticks, last_mass, obstacle_contact, row : int, int, int, bool, int
+        Where the loop stands.
+
+    Returns
+    -------
+    tuple
+        ``(stage, n_tick, ticks, last_mass, obstacle_contact, row, code, new_ticks,
+        climbing, still)``; ``s`` holds the 14 state values, then the axle torques.
     """
     max_ticks, mass_every, base, next_instant, mode = cst[0], cst[1], cst[2], cst[3], cst[5]
     active = cst[4] != 0
@@ -222,6 +244,7 @@ class FastLoop:
             held_torque_nm):
         """:func:`run_steps` from tick ``n_tick``; its tuple (the state in :attr:`state`)."""
         sp, speed = self.sp, self.speed
+        sp[_VC], sp[_KP], sp[_KI] = speed.vc, speed.kp, speed.ki  # a controller may retune
         sp[_INTEG] = speed.integ
         climb = speed.climb_torque_nm
         sp[_HAS_CLIMB], sp[_CLIMB] = (0.0, 0.0) if climb is None else (1.0, climb)
@@ -248,8 +271,9 @@ def fast_loop(scene, client: int, hook, cst, memory, arrays) -> FastLoop | None:
     torque = hook.wheel_torque if type(hook) is NoFlight else hook.controller_torque
     speed = getattr(torque, "__self__", None)
     if (getattr(torque, "__func__", None) is not SpeedController.wheel_torque
-            or not isinstance(speed, SpeedController)):
-        return None
+            or not isinstance(speed, SpeedController) or type(speed.motor) is not MotorLine
+            or type(scene.drive.motor) is not MotorLine):
+        return None  # another torque, or a motor line with a clip of its own: Python
     fp = bullet_api()
     handle = _b3.client_handle(client) if fp is not None else 0
     if handle == 0:

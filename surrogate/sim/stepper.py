@@ -151,7 +151,7 @@ def run_trial(trial: Trial, cfg: SimConfig, *, client: int | None = None,
     terrain ends early with ``status='diverged'``.
 
     Without ``client`` the trial runs on this thread's own DIRECT client
-    (:mod:`~surrogate.sim.clients`: connected on first use, never id 0, reset by every
+    (``surrogate.sim.clients``: connected on first use, never id 0, reset by every
     trial, so the trajectory is bitwise the one of a fresh client). With
     ``keep_client`` it gets a new client that stays connected.
     """

@@ -44,7 +44,13 @@ CASES = [
     ("flight law", 0.5, 12.0, 1.6, None, _flight_cfg, None),
     ("table and flight law", 0.8, 9.0, 1.6, None, SimConfig, lambda cfg, vc: _table(cfg, vc,
                                                                                      True)),
+    ("cut at max_time_s", 0.5, 9.0, 1.6, None, lambda: _short_cfg(0.05), None),
 ]
+
+
+def _short_cfg(max_time_s):
+    cfg = SimConfig()
+    return replace(cfg, solver=replace(cfg.solver, max_time_s=max_time_s))
 
 
 def _run(case, compiled, monkeypatch):
@@ -147,3 +153,23 @@ def test_the_compiled_clip_is_the_motor_lines():
     for tau, w in zip(rng.uniform(-3, 3, 500), rng.uniform(-600, 600, 500), strict=True):
         got = fastloop._clip(m.tau0, m.inv_w0, m.lim, m.brake, float(tau), float(w))
         assert got == m.clip(float(tau), float(w))
+
+
+def test_a_failing_c_api_check_runs_in_python(monkeypatch, caplog):
+    def broken():
+        raise OSError("no such module")
+
+    monkeypatch.setattr(_b3, "_state", {})
+    monkeypatch.setattr(_b3, "locate", broken)
+    with caplog.at_level(logging.INFO, logger="surrogate.sim._b3calls"):
+        traj, calls = _run(CASES[0], True, monkeypatch)
+    assert calls == 0 and traj.status == "ok"
+    assert "C API check failed (OSError: no such module)" in caplog.text
+
+
+def test_the_long_stall_grows_the_record_and_the_short_run_is_cut(monkeypatch):
+    by_name = {c[0]: c for c in CASES}
+    stall, _ = _run(by_name["stall"], True, monkeypatch)
+    short, _ = _run(by_name["cut at max_time_s"], True, monkeypatch)
+    assert len(stall.data) > 4096  # beyond the first record buffer
+    assert short.data[-1, 0] < 0.05 and "did not reach" in short.message
